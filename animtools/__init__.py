@@ -1,0 +1,28 @@
+"""animtools core: the algorithms of Parent's Appendix B in numpy.
+
+This package never imports bpy, bmesh or mathutils, so it runs in any Python
+with numpy (inside Blender it is ``bl_ext.<repo>.animtools.animtools``).
+Arrays are float64 and every function broadcasts over leading dimensions.
+"""
+
+from . import errors, geometry, linalg, quaternions, transforms
+from .errors import (
+    AnimToolsError,
+    DegenerateGeometryError,
+    InvalidInputError,
+    SingularMatrixError,
+)
+
+__all__ = [
+    "AnimToolsError",
+    "DegenerateGeometryError",
+    "InvalidInputError",
+    "SingularMatrixError",
+    "errors",
+    "geometry",
+    "linalg",
+    "quaternions",
+    "transforms",
+]
+
+__version__ = "0.1.0"

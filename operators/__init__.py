@@ -1,0 +1,6 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Blender operators: read scene data in bulk, call the core, write back in bulk."""
+
+import bpy
+
+register, unregister = bpy.utils.register_submodule_factory(__name__, ("closest_points", "bake_slerp"))

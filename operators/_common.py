@@ -1,0 +1,80 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Helpers every operator shares: finding objects, preferences, error reports."""
+
+import functools
+
+import bpy
+import numpy as np
+
+from ..animtools.errors import AnimToolsError
+
+#: The extension's own package, e.g. ``bl_ext.user_default.animtools``.
+ADDON_PACKAGE = __package__.rpartition(".")[0]
+
+
+class OperatorInputError(Exception):
+    """The operator's properties or the scene do not allow it to run."""
+
+
+def preferences(context):
+    """The add-on preferences (see ``panels.preferences``)."""
+    return context.preferences.addons[ADDON_PACKAGE].preferences
+
+
+def reports_errors(execute):
+    """Turn core and input errors into an operator report and CANCELLED.
+
+    Operators validate and compute before they change anything, so a
+    cancelled run leaves the scene as it was.
+    """
+
+    @functools.wraps(execute)
+    def wrapper(self, context):
+        try:
+            return execute(self, context)
+        except (AnimToolsError, OperatorInputError) as error:
+            self.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+
+    return wrapper
+
+
+def named_or_selected_objects(context, names, count, what):
+    """``count`` objects: those named in ``names`` (empty strings skipped),
+    else the active object followed by the other selected ones."""
+    names = [name for name in names if name]
+    if names:
+        missing = [name for name in names if name not in bpy.data.objects]
+        if missing:
+            raise OperatorInputError(f"No object named {', '.join(repr(n) for n in missing)}")
+        objects = [bpy.data.objects[name] for name in names]
+    else:
+        active = context.active_object
+        selected = [ob for ob in context.selected_objects if ob != active]
+        objects = ([active] if active is not None and active.select_get() else []) + selected
+    if len(objects) != count:
+        raise OperatorInputError(f"{what} needs exactly {count} objects (named or selected), got {len(objects)}")
+    if len({ob.name for ob in objects}) != count:
+        raise OperatorInputError(f"{what} needs {count} different objects")
+    return objects
+
+
+def world_matrix(ob):
+    """``ob.matrix_world`` as a float64 (4, 4) array."""
+    return np.array(ob.matrix_world, dtype=np.float64)
+
+
+def ensure_collection(context, name):
+    """A collection called ``name`` linked under the scene, created if missing."""
+    collection = bpy.data.collections.get(name)
+    if collection is None:
+        collection = bpy.data.collections.new(name)
+    if collection.name not in context.scene.collection.children:
+        context.scene.collection.children.link(collection)
+    return collection
+
+
+def check_editable(id_data):
+    """Refuse to write into linked (library) data, which Blender would not save."""
+    if id_data.library is not None:
+        raise OperatorInputError(f"{id_data.name!r} is linked from {id_data.library.filepath}; make it local first")

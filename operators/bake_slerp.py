@@ -1,0 +1,55 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Bake a slerp (B.3.4) from an object's rotation to another's as quaternion keys."""
+
+import bpy
+import numpy as np
+
+from ..animtools import linalg, quaternions
+from . import _common, compat, keyframes
+
+
+class ANIMTOOLS_OT_bake_slerp(bpy.types.Operator):
+    """Key the object's rotation turning at constant angular speed to the target's orientation"""
+
+    bl_idname = "animtools.bake_slerp"
+    bl_label = "Bake Slerp to Target"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    source: bpy.props.StringProperty(name="Object", description="Object to animate (empty: the active object)")
+    target: bpy.props.StringProperty(name="Target", description="Object whose orientation is reached (empty: the other selected one)")
+    frame_start: bpy.props.IntProperty(name="Start", default=1, description="Frame holding the object's current rotation")
+    frame_end: bpy.props.IntProperty(name="End", default=48, description="Frame where the target's orientation is reached")
+    shortest_path: bpy.props.BoolProperty(
+        name="Shortest Path", default=True,
+        description="Turn the short way round (q and -q are one rotation, Eq. B.58)")
+
+    @_common.reports_errors
+    def execute(self, context):
+        source, target = _common.named_or_selected_objects(
+            context, (self.source, self.target), 2, "Bake slerp")
+        _common.check_editable(source)
+        if self.frame_end <= self.frame_start:
+            raise _common.OperatorInputError(
+                f"End frame ({self.frame_end}) must come after the start frame ({self.frame_start})")
+
+        basis = np.array(source.matrix_basis, dtype=np.float64)
+        # The frame the object's own rotation is expressed in: world = parent_frame @ basis.
+        parent_frame = _common.world_matrix(source) @ linalg.inverse(basis)
+        start = quaternions.from_matrix(linalg.nearest_rotation(basis))
+        end = quaternions.from_matrix(
+            linalg.nearest_rotation(linalg.inverse(parent_frame) @ _common.world_matrix(target)))
+        frames = np.arange(self.frame_start, self.frame_end + 1, dtype=np.float64)
+        t = (frames - self.frame_start) / (self.frame_end - self.frame_start)
+        rotations = quaternions.slerp(start, end, t, shortest_path=self.shortest_path)
+
+        source.rotation_mode = 'QUATERNION'
+        for index in range(4):
+            fcurve = compat.ensure_fcurve(source, "rotation_quaternion", index, group_name="Object Transforms")
+            keyframes.write_keys(fcurve, frames, rotations[:, index])
+        angle = float(quaternions.angle_between(start, end))
+        self.report({'INFO'}, f"Keyed {len(frames)} frames turning {np.degrees(angle):.2f} degrees")
+        return {'FINISHED'}
+
+
+classes = (ANIMTOOLS_OT_bake_slerp,)
+register, unregister = bpy.utils.register_classes_factory(classes)

@@ -1,0 +1,101 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Everything that differs between the supported Blender versions (4.2 to 5.0).
+
+This is the only module that looks at ``bpy.app.version``.  So far that is
+animation data: Blender 4.2 and 4.3 keep F-curves on ``Action.fcurves``;
+4.4 introduced slotted actions (slot, layer, keyframe strip, channelbag) and
+5.0 removed ``Action.fcurves``.  Everything else asks this module for the
+F-curves that animate one ID and never touches an Action's layout itself.
+"""
+
+import bpy
+
+#: True on Blender 4.4 and later, where F-curves live in channelbags.
+SLOTTED_ACTIONS = bpy.app.version >= (4, 4, 0)
+
+
+def assigned_action(id_data):
+    """The action animating ``id_data``, or None."""
+    animation = id_data.animation_data
+    return animation.action if animation else None
+
+
+def ensure_action(id_data, name=None):
+    """Return the action animating ``id_data``, creating and assigning one if needed.
+
+    On slotted-action versions the ID also gets a slot of its own, so its
+    F-curves never mix with another ID's.
+    """
+    animation = id_data.animation_data or id_data.animation_data_create()
+    action = animation.action
+    if action is None:
+        action = bpy.data.actions.new(name or f"{id_data.name}Action")
+        animation.action = action
+    if SLOTTED_ACTIONS and animation.action_slot is None:
+        slot = action.slots.new(id_type=id_data.id_type, name=id_data.name)
+        animation.action_slot = slot
+    return action
+
+
+def _channelbag(id_data, ensure):
+    animation = id_data.animation_data
+    action = animation.action if animation else None
+    if action is None or animation.action_slot is None:
+        return None
+    slot = animation.action_slot
+    if not action.layers:
+        if not ensure:
+            return None
+        action.layers.new("Layer")
+    layer = action.layers[0]
+    if not layer.strips:
+        if not ensure:
+            return None
+        layer.strips.new(type='KEYFRAME')
+    strip = layer.strips[0]
+    if ensure:
+        return strip.channelbag(slot, ensure=True)
+    return strip.channelbag(slot)
+
+
+def fcurves(id_data):
+    """The F-curves animating ``id_data`` (a possibly empty sequence)."""
+    if SLOTTED_ACTIONS:
+        bag = _channelbag(id_data, ensure=False)
+        return bag.fcurves if bag else ()
+    action = assigned_action(id_data)
+    return action.fcurves if action else ()
+
+
+def find_fcurve(id_data, data_path, index=0):
+    """The F-curve of ``id_data`` for ``data_path[index]``, or None."""
+    for fcurve in fcurves(id_data):
+        if fcurve.data_path == data_path and fcurve.array_index == index:
+            return fcurve
+    return None
+
+
+def ensure_fcurve(id_data, data_path, index=0, group_name=None):
+    """The F-curve of ``id_data`` for ``data_path[index]``, created if missing."""
+    existing = find_fcurve(id_data, data_path, index)
+    if existing is not None:
+        return existing
+    action = ensure_action(id_data)
+    if not SLOTTED_ACTIONS:
+        if group_name:
+            return action.fcurves.new(data_path, index=index, action_group=group_name)
+        return action.fcurves.new(data_path, index=index)
+    bag = _channelbag(id_data, ensure=True)
+    fcurve = bag.fcurves.new(data_path, index=index)
+    if group_name:
+        group = bag.groups.get(group_name) or bag.groups.new(group_name)
+        fcurve.group = group
+    return fcurve
+
+
+def remove_fcurve(id_data, fcurve):
+    """Delete one F-curve of ``id_data``."""
+    if SLOTTED_ACTIONS:
+        _channelbag(id_data, ensure=False).fcurves.remove(fcurve)
+    else:
+        assigned_action(id_data).fcurves.remove(fcurve)

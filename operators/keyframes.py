@@ -1,0 +1,39 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Bulk reading and writing of F-curve keys.
+
+``keyframe_insert`` costs time proportional to the keys already on the curve,
+so writing n keys one by one is quadratic; ``keyframe_points.add`` plus
+``foreach_set`` writes them all at once.
+"""
+
+import bpy
+import numpy as np
+
+_INTERPOLATION = {
+    item.identifier: item.value
+    for item in bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items
+}
+
+
+def write_keys(fcurve, frames, values, interpolation='LINEAR'):
+    """Replace every key of ``fcurve`` with keys at ``frames`` holding ``values``."""
+    frames = np.asarray(frames, dtype=np.float64)
+    values = np.asarray(values, dtype=np.float64)
+    points = fcurve.keyframe_points
+    points.clear()
+    points.add(len(frames))
+    coordinates = np.empty(2 * len(frames), dtype=np.float32)
+    coordinates[0::2] = frames
+    coordinates[1::2] = values
+    points.foreach_set("co", coordinates)
+    points.foreach_set(
+        "interpolation", np.full(len(frames), _INTERPOLATION[interpolation], dtype=np.int32)
+    )
+    fcurve.update()
+
+
+def read_keys(fcurve):
+    """(frames, values) of every key on ``fcurve`` as float64 arrays."""
+    coordinates = np.empty(2 * len(fcurve.keyframe_points), dtype=np.float32)
+    fcurve.keyframe_points.foreach_get("co", coordinates)
+    return coordinates[0::2].astype(np.float64), coordinates[1::2].astype(np.float64)

@@ -1,0 +1,35 @@
+# Sourced by scripts/test, scripts/demo and scripts/bench: pinned virtual
+# environments with the bpy module, created on first use in .venv/ and
+# rebuilt when their requirements file changes.
+
+checkout="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+find_python311() {
+    local candidate
+    for candidate in python3.11 python3 python; do
+        if command -v "$candidate" >/dev/null 2>&1 &&
+           "$candidate" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' 2>/dev/null; then
+            command -v "$candidate"
+            return 0
+        fi
+    done
+    echo "error: the bpy module needs Python 3.11; none found on PATH" >&2
+    return 1
+}
+
+# bpy_environment 4.2|5.0 -> prints the environment's python after making sure it is current
+bpy_environment() {
+    local series="$1"
+    local requirements="$checkout/tests/requirements-bpy-$series.txt"
+    local venv="$checkout/.venv/bpy-$series"
+    if [ ! -x "$venv/bin/python" ] || ! cmp -s "$requirements" "$venv/requirements.txt"; then
+        local python
+        python="$(find_python311)" || return 1
+        echo "Creating $venv (bpy $series, pinned; takes a minute once)" >&2
+        rm -rf "$venv"
+        "$python" -m venv "$venv" || return 1
+        "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements" >&2 || return 1
+        cp "$requirements" "$venv/requirements.txt"
+    fi
+    echo "$venv/bin/python"
+}
