@@ -133,27 +133,29 @@ def _factor_block(a, rtol):
     row_max = np.abs(a).max(axis=1)
     zero_row = row_max == 0.0
     # Implicit pivoting: compare candidates as if each row were scaled so its
-    # largest coefficient is 1 (Fig. B.2, rowscale).
-    row_scale = 1.0 / np.where(zero_row, 1.0, row_max)
+    # largest coefficient is 1 (Fig. B.2, rowscale).  Dividing by the row's
+    # largest entry, rather than multiplying by the book's reciprocal, cannot
+    # overflow for subnormal rows.
+    row_max[zero_row] = 1.0
     singular = zero_row.any(axis=0)
     worst_pivot = np.where(singular, 0.0, np.inf)
     pivots = np.empty((n, batch), dtype=np.int64)
     parity = np.ones(batch)
     for j in range(n):
-        scaled = row_scale[j:] * np.abs(a[j:, j])
+        scaled = np.abs(a[j:, j]) / row_max[j:]
         pivot = j + np.argmax(scaled, axis=0)
         best = np.take_along_axis(scaled, (pivot - j)[None], axis=0)[0]
         pivots[j] = pivot
         parity[pivot != j] *= -1.0
         _swap_rows(a, j, pivot)
-        _swap_rows(row_scale, j, pivot)
+        _swap_rows(row_max, j, pivot)
         worst_pivot = np.minimum(worst_pivot, best)
         singular |= best <= rtol
         if j + 1 < n:
             # A singular member still runs through the arithmetic (its
             # result is discarded), so give it a harmless divisor rather
             # than the book's epsilon.
-            divisor = np.where(a[j, j] == 0.0, 1.0, a[j, j])
+            divisor = np.where(singular | (a[j, j] == 0.0), 1.0, a[j, j])
             a[j + 1:, j] /= divisor
             a[j + 1:, j + 1:] -= a[j + 1:, j, None] * a[j, None, j + 1:]
     return pivots, parity, singular, worst_pivot
@@ -295,8 +297,9 @@ def determinant(a):
     result = np.empty(flat.shape[0])
     for block in _blocks(flat.shape[0], n):
         work = _columns_last(flat[block])
-        _, parity, _, _ = _factor_block(work, rtol=-1.0)
-        result[block] = parity * np.prod(work[np.arange(n), np.arange(n)], axis=0)
+        _, parity, singular, _ = _factor_block(work, rtol=0.0)
+        diagonal = work[np.arange(n), np.arange(n)]
+        result[block] = np.where(singular, 0.0, parity * np.prod(diagonal, axis=0))
     return result.reshape(a.shape[:-2])
 
 

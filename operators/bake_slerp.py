@@ -21,7 +21,7 @@ class ANIMTOOLS_OT_bake_slerp(bpy.types.Operator):
     frame_end: bpy.props.IntProperty(name="End", default=48, description="Frame where the target's orientation is reached")
     shortest_path: bpy.props.BoolProperty(
         name="Shortest Path", default=True,
-        description="Turn the short way round (q and -q are one rotation, Eq. B.58)")
+        description="Turn the short way round; off turns the long way (q and -q are one rotation, Eq. B.58)")
 
     @_common.reports_errors
     def execute(self, context):
@@ -40,13 +40,18 @@ class ANIMTOOLS_OT_bake_slerp(bpy.types.Operator):
             linalg.nearest_rotation(linalg.inverse(parent_frame) @ _common.world_matrix(target)))
         frames = np.arange(self.frame_start, self.frame_end + 1, dtype=np.float64)
         t = (frames - self.frame_start) / (self.frame_end - self.frame_start)
-        rotations = quaternions.slerp(start, end, t, shortest_path=self.shortest_path)
+        end = quaternions.hemisphere_of(end, start)
+        if not self.shortest_path:
+            end = -end
+        rotations = quaternions.slerp(start, end, t, shortest_path=False)
 
         source.rotation_mode = 'QUATERNION'
         for index in range(4):
             fcurve = compat.ensure_fcurve(source, "rotation_quaternion", index, group_name="Object Transforms")
             keyframes.write_keys(fcurve, frames, rotations[:, index])
         angle = float(quaternions.angle_between(start, end))
+        if not self.shortest_path:
+            angle = 2.0 * np.pi - angle
         self.report({'INFO'}, f"Keyed {len(frames)} frames turning {np.degrees(angle):.2f} degrees")
         return {'FINISHED'}
 

@@ -78,3 +78,17 @@ def enable_extension(prefer_checkout=False):
     if package not in bpy.context.preferences.addons:
         raise RuntimeError(f"{package} did not enable")
     return package
+
+
+def blender_command(script, *arguments):
+    """The command line that runs ``script`` in a new Blender of the same kind.
+
+    A Blender executable gets ``-b --factory-startup --python script -- args``;
+    a Python with the bpy module simply runs the script.
+    """
+    import bpy
+
+    if bpy.app.binary_path:
+        return [bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1",
+                "--python", str(script), "--", *arguments]
+    return [sys.executable, str(script), *arguments]

@@ -3,7 +3,8 @@
     python scripts/build.py [--output-dir DIR]   # writes animtools-<version>.zip (default: dist/)
     python scripts/build.py --check              # build to a temporary folder, validate, list
 
-Run it with a Python that has the bpy module (or under ``blender --python``,
+Outside a git checkout it packs the source folder as it is; inside one, only
+the files git tracks.  Run it with a Python that has the bpy module (or under ``blender --python``,
 arguments after ``--``): the builder and validator, ``blender_ext.py``, ship
 inside Blender, and the list of valid tags is Blender's own.
 """
@@ -11,6 +12,7 @@ inside Blender, and the list of valid tags is Blender's own.
 import argparse
 import glob
 import importlib.util
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -51,10 +53,28 @@ def run_blender_ext(*arguments):
     return output
 
 
+def tracked_files():
+    """The files git tracks, so scratch files in a working tree never ship."""
+    result = subprocess.run(["git", "ls-files", "-z"], cwd=blender_session.CHECKOUT,
+                            capture_output=True, text=True)
+    if result.returncode != 0:
+        return None
+    return [name for name in result.stdout.split("\0") if name]
+
+
 def build(output_dir):
     output_dir.mkdir(parents=True, exist_ok=True)
     before = set(output_dir.glob("*.zip"))
-    print(run_blender_ext("build", "--source-dir", str(blender_session.CHECKOUT), "--output-dir", str(output_dir)))
+    with tempfile.TemporaryDirectory() as staging:
+        source = blender_session.CHECKOUT
+        names = tracked_files()
+        if names is not None:
+            for name in names:
+                if (source / name).is_file():
+                    (Path(staging) / name).parent.mkdir(parents=True, exist_ok=True)
+                    shutil.copy2(source / name, Path(staging) / name)
+            source = Path(staging)
+        print(run_blender_ext("build", "--source-dir", str(source), "--output-dir", str(output_dir)))
     built = sorted(set(output_dir.glob("*.zip")) - before) or sorted(output_dir.glob("animtools-*.zip"))
     if not built:
         sys.exit(f"error: no zip appeared in {output_dir}")

@@ -1,0 +1,184 @@
+"""Benchmarks: our code and a named anchor timed side by side in one run.
+
+    python scripts/bench.py [--repeat N] [--scale F] [case ...]
+
+Run it in a test environment (``.venv/bpy-5.0/bin/python scripts/bench.py``):
+the anchors are numpy, scipy and, where the bpy module is present, the
+mathutils loop a Blender user would otherwise write.  Each case prints the
+best of ``--repeat`` runs for both sides, their ratio (anchor time / our time:
+above 1 means we are faster) and the largest difference between the results,
+so a fast wrong answer cannot pass unnoticed.  ``--scale`` shrinks or grows
+every problem size.  Timings are never asserted in tests; they live here.
+"""
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from animtools import geometry, linalg, quaternions  # noqa: E402
+
+CASES = {}
+
+
+def case(name, anchor):
+    """Register ``function(size_scale) -> (ours, theirs, compare)`` under ``name``."""
+
+    def register(function):
+        CASES[name] = (anchor, function)
+        return function
+
+    return register
+
+
+def mathutils_or_none():
+    """mathutils, which in the bpy module arrives with ``import bpy``."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import blender_session
+
+    blender_session.isolate_user_resources()
+    try:
+        import bpy  # noqa: F401
+        import mathutils
+    except ImportError:
+        return None
+    return mathutils
+
+
+def random_transforms(count, rng):
+    """Object-like 4x4 matrices: rotation times scale, plus a translation."""
+    from scipy.spatial.transform import Rotation
+
+    m = np.zeros((count, 4, 4))
+    m[:, :3, :3] = Rotation.random(count, random_state=rng.integers(2**31)).as_matrix() * rng.uniform(0.5, 2.0, (count, 1, 3))
+    m[:, :3, 3] = rng.normal(size=(count, 3))
+    m[:, 3, 3] = 1.0
+    return m
+
+
+def largest_difference(a, b):
+    return float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
+
+
+@case("inverse of 4x4 matrices", "numpy.linalg.inv")
+def bench_inverse(scale):
+    m = random_transforms(int(1_000_000 * scale), np.random.default_rng(1))
+    return (lambda: linalg.inverse(m)), (lambda: np.linalg.inv(m)), largest_difference
+
+
+@case("determinant of 4x4 matrices", "numpy.linalg.det")
+def bench_determinant(scale):
+    m = random_transforms(int(1_000_000 * scale), np.random.default_rng(2))
+    return (lambda: linalg.determinant(m)), (lambda: np.linalg.det(m)), largest_difference
+
+
+@case("quaternion to matrix", "scipy Rotation.as_matrix")
+def bench_quaternion_to_matrix(scale):
+    from scipy.spatial.transform import Rotation
+
+    q = quaternions.normalize(np.random.default_rng(3).normal(size=(int(1_000_000 * scale), 4)))
+    xyzw = np.roll(q, -1, axis=-1)
+    return (lambda: quaternions.to_matrix(q)), (lambda: Rotation.from_quat(xyzw).as_matrix()), largest_difference
+
+
+@case("matrix to quaternion", "scipy Rotation.from_matrix")
+def bench_matrix_to_quaternion(scale):
+    from scipy.spatial.transform import Rotation
+
+    m = Rotation.random(int(1_000_000 * scale), random_state=4).as_matrix()
+
+    def compare(ours, theirs):
+        return largest_difference(quaternions.canonical(ours), quaternions.canonical(np.roll(theirs, 1, axis=-1)))
+
+    return (lambda: quaternions.from_matrix(m)), (lambda: Rotation.from_matrix(m).as_quat()), compare
+
+
+@case("rotate vectors by quaternions", "scipy Rotation.apply")
+def bench_rotate(scale):
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(5)
+    count = int(1_000_000 * scale)
+    q = quaternions.normalize(rng.normal(size=(count, 4)))
+    v = rng.normal(size=(count, 3))
+    rotation = Rotation.from_quat(np.roll(q, -1, axis=-1))
+    return (lambda: quaternions.rotate_vectors(q, v)), (lambda: rotation.apply(v)), largest_difference
+
+
+@case("slerp between two keys", "scipy Slerp")
+def bench_slerp(scale):
+    from scipy.spatial.transform import Rotation, Slerp
+
+    rng = np.random.default_rng(6)
+    keys = quaternions.normalize(rng.normal(size=(2, 4)))
+    t = rng.uniform(size=int(1_000_000 * scale))
+    spline = Slerp([0.0, 1.0], Rotation.from_quat(np.roll(keys, -1, axis=-1)))
+
+    def compare(ours, theirs):
+        return largest_difference(quaternions.canonical(ours), quaternions.canonical(np.roll(theirs, 1, axis=-1)))
+
+    return (lambda: quaternions.slerp(keys[0], keys[1], t)), (lambda: spline(t).as_quat()), compare
+
+
+@case("closest points between lines", "mathutils.geometry.intersect_line_line loop")
+def bench_closest_points(scale):
+    mathutils = mathutils_or_none()
+    if mathutils is None:
+        return None
+    rng = np.random.default_rng(7)
+    count = int(200_000 * scale)
+    a, v, b, w = (rng.normal(size=(count, 3)) for _ in range(4))
+
+    def theirs():
+        intersect = mathutils.geometry.intersect_line_line
+        Vector = mathutils.Vector
+        return np.array([
+            intersect(Vector(p), Vector(p + d), Vector(q), Vector(q + e))[0]
+            for p, d, q, e in zip(a.tolist(), v, b.tolist(), w)
+        ])
+
+    def ours():
+        return geometry.closest_points_between_lines(a, v, b, w).point_on_first
+
+    return ours, theirs, largest_difference
+
+
+def best_time(function, repeat):
+    result, best = None, float("inf")
+    for _ in range(repeat):
+        start = time.perf_counter()
+        result = function()
+        best = min(best, time.perf_counter() - start)
+    return best, result
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("cases", nargs="*", help=f"cases to run (default: all): {', '.join(CASES)}")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--scale", type=float, default=1.0)
+    options = parser.parse_args()
+    unknown = [name for name in options.cases if name not in CASES]
+    if unknown:
+        parser.error(f"unknown case(s) {unknown}; choose from {list(CASES)}")
+
+    print(f"{'case':34} {'ours s':>9} {'anchor s':>9} {'ratio':>7}  {'max diff':>9}  anchor")
+    for name in options.cases or CASES:
+        anchor, setup = CASES[name]
+        prepared = setup(options.scale)
+        if prepared is None:
+            print(f"{name:34} skipped: {anchor} is not available here")
+            continue
+        ours, theirs, compare = prepared
+        our_time, our_result = best_time(ours, options.repeat)
+        their_time, their_result = best_time(theirs, 1 if "loop" in anchor else options.repeat)
+        print(f"{name:34} {our_time:9.4f} {their_time:9.4f} {their_time / our_time:7.2f}  "
+              f"{compare(our_result, their_result):9.2e}  {anchor}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

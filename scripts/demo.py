@@ -1,0 +1,177 @@
+"""Build the AnimTools showcase scene headless and render a picture of it.
+
+    python scripts/demo.py [--samples N] [--resolution W H] [--output-dir DIR]
+    blender -b --factory-startup --python scripts/demo.py -- [same options]
+
+Writes ``animtools_demo.blend`` and ``animtools_demo.png`` (Cycles on the CPU)
+to ``demo/`` in the checkout.  Every capability adds one ``showcase_*``
+function below; each uses the add-on's operators the way a user would.
+"""
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import blender_session  # noqa: E402
+
+blender_session.isolate_user_resources()
+import bpy  # noqa: E402
+import mathutils  # noqa: E402
+
+
+def material(name, colour, emission=0.0):
+    mat = bpy.data.materials.new(name)
+    mat.use_nodes = True
+    shader = mat.node_tree.nodes["Principled BSDF"]
+    shader.inputs["Base Color"].default_value = (*colour, 1.0)
+    shader.inputs["Roughness"].default_value = 0.45
+    if emission:
+        shader.inputs["Emission Color"].default_value = (*colour, 1.0)
+        shader.inputs["Emission Strength"].default_value = emission
+    return mat
+
+
+def link(ob, collection):
+    collection.objects.link(ob)
+    return ob
+
+
+def add_primitive(operator, collection, mat, **options):
+    """A mesh primitive moved from the active collection into ``collection``."""
+    operator(**options)
+    ob = bpy.context.active_object
+    for owner in list(ob.users_collection):
+        owner.objects.unlink(ob)
+    collection.objects.link(ob)
+    ob.data.materials.append(mat)
+    return ob
+
+
+def rod(name, start, end, radius, mat, collection):
+    """A cylinder from ``start`` to ``end``: how a line or segment shows in a render."""
+    start, end = mathutils.Vector(start), mathutils.Vector(end)
+    axis = end - start
+    ob = add_primitive(bpy.ops.mesh.primitive_cylinder_add, collection, mat, vertices=24,
+                       radius=radius, depth=axis.length, location=(start + end) / 2)
+    ob.name = name
+    ob.rotation_mode = 'QUATERNION'
+    ob.rotation_quaternion = axis.to_track_quat('Z', 'Y')
+    return ob
+
+
+def build_stage(scene):
+    stage = bpy.data.collections.new("Stage")
+    scene.collection.children.link(stage)
+    floor = add_primitive(bpy.ops.mesh.primitive_plane_add, stage, material("Floor", (0.82, 0.82, 0.8)),
+                          size=40.0, location=(0.0, 0.0, -0.01))
+    floor.name = "Floor"
+    focus = link(bpy.data.objects.new("Camera Focus", None), stage)
+    focus.location = (0.0, 0.0, 1.2)
+    camera = link(bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera")), stage)
+    camera.location = (0.0, -13.0, 7.0)
+    camera.data.lens = 32
+    track = camera.constraints.new('TRACK_TO')
+    track.target = focus
+    scene.camera = camera
+    sun = link(bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", 'SUN')), stage)
+    sun.data.energy = 3.0
+    sun.rotation_euler = (math.radians(50), math.radians(10), math.radians(30))
+    world = bpy.data.worlds.new("World")
+    world.use_nodes = True
+    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.55, 0.62, 0.72, 1.0)
+    world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.6
+    scene.world = world
+
+
+def showcase_closest_points(scene):
+    """Eq. B.30: the shortest segment between two skew axes."""
+    group = bpy.data.collections.new("Closest Points")
+    scene.collection.children.link(group)
+    first = link(bpy.data.objects.new("Axis A", None), group)
+    first.location = (-4.5, 0.0, 1.0)
+    first.rotation_euler = (0.0, math.radians(35), 0.0)
+    second = link(bpy.data.objects.new("Axis B", None), group)
+    second.location = (-3.0, 1.5, 2.5)
+    second.rotation_euler = (math.radians(80), 0.0, math.radians(20))
+    bpy.context.view_layer.update()
+    bpy.ops.animtools.closest_points(first=first.name, second=second.name, axis='Z')
+    segment = bpy.data.objects[f"Closest {first.name} {second.name}"]
+
+    grey = material("Axis", (0.15, 0.2, 0.3))
+    for ob in (first, second):
+        direction = ob.matrix_world.to_3x3().col[2].normalized()
+        origin = ob.matrix_world.translation
+        rod(f"{ob.name} line", origin - 3.5 * direction, origin + 3.5 * direction, 0.05, grey, group)
+    ends = [segment.matrix_world @ v.co for v in segment.data.vertices]
+    accent = material("Closest", (1.0, 0.35, 0.05), emission=2.0)
+    rod("Closest segment", ends[0], ends[1], 0.07, accent, group)
+    for index, point in enumerate(ends):
+        add_primitive(bpy.ops.mesh.primitive_uv_sphere_add, group, accent, radius=0.16,
+                      location=point).name = f"Closest point {index}"
+
+
+def showcase_slerp(scene):
+    """B.3.4: a head turning at constant angular speed, shown as ghosts along its path."""
+    group = bpy.data.collections.new("Slerp")
+    scene.collection.children.link(group)
+    head = add_primitive(bpy.ops.mesh.primitive_monkey_add, group, material("Head", (0.2, 0.55, 0.9)),
+                         size=1.0, location=(3.5, 0.0, 1.0))
+    head.name = "Slerp Head"
+    head.rotation_euler = (0.0, 0.0, math.radians(-40))
+    target = link(bpy.data.objects.new("Slerp Target", None), group)
+    target.rotation_euler = (math.radians(60), math.radians(-30), math.radians(150))
+    bpy.context.view_layer.update()
+    bpy.ops.animtools.bake_slerp(source=head.name, target=target.name, frame_start=1, frame_end=48)
+
+    ghost_material = material("Ghost", (0.75, 0.85, 1.0))
+    for index, frame in enumerate((1, 12, 24, 36, 48)):
+        scene.frame_set(frame)
+        ghost = link(bpy.data.objects.new(f"Slerp frame {frame}", head.data.copy()), group)
+        ghost.data.materials.clear()
+        ghost.data.materials.append(ghost_material if frame not in (1, 48) else head.data.materials[0])
+        ghost.matrix_world = head.matrix_world.copy()
+        ghost.location = (1.2 + 1.9 * index, 3.0, 1.0)
+    scene.frame_set(1)
+
+
+def configure_render(scene, samples, resolution):
+    scene.render.engine = 'CYCLES'
+    scene.cycles.device = 'CPU'
+    scene.cycles.samples = samples
+    scene.cycles.use_denoising = False
+    scene.render.resolution_x, scene.render.resolution_y = resolution
+    scene.render.resolution_percentage = 100
+    scene.render.image_settings.file_format = 'PNG'
+
+
+def main():
+    parser = argparse.ArgumentParser(description="Build and render the AnimTools showcase scene.")
+    parser.add_argument("--samples", type=int, default=32)
+    parser.add_argument("--resolution", type=int, nargs=2, default=(640, 360), metavar=("W", "H"))
+    parser.add_argument("--output-dir", type=Path, default=blender_session.CHECKOUT / "demo")
+    parser.add_argument("--no-render", action="store_true", help="save the .blend only")
+    options = parser.parse_args(blender_session.script_arguments())
+
+    blender_session.enable_extension(prefer_checkout=True)
+    bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
+    scene = bpy.context.scene
+    build_stage(scene)
+    showcase_closest_points(scene)
+    showcase_slerp(scene)
+    configure_render(scene, options.samples, options.resolution)
+
+    options.output_dir.mkdir(parents=True, exist_ok=True)
+    blend = options.output_dir / "animtools_demo.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    print(f"wrote {blend}")
+    if not options.no_render:
+        picture = options.output_dir / "animtools_demo.png"
+        scene.render.filepath = str(picture)
+        bpy.ops.render.render(write_still=True)
+        print(f"wrote {picture}")
+
+
+if __name__ == "__main__":
+    main()

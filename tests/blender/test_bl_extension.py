@@ -1,0 +1,84 @@
+"""The extension as a user gets it: registration, UI, preferences, the built zip."""
+
+import subprocess
+import textwrap
+from pathlib import Path
+
+import addon_utils
+import bpy
+import pytest
+
+import blender_session
+
+CHECKOUT = Path(__file__).resolve().parents[2]
+OPERATORS = ("closest_points", "bake_slerp")
+
+
+def test_operators_are_registered_under_animtools():
+    for name in OPERATORS:
+        assert hasattr(bpy.types, f"ANIMTOOLS_OT_{name}")
+        assert getattr(bpy.ops.animtools, name).idname() == f"ANIMTOOLS_OT_{name}"
+
+
+@pytest.mark.parametrize("panel, space", [
+    ("ANIMTOOLS_PT_view3d", "VIEW_3D"),
+    ("ANIMTOOLS_PT_view3d_transforms", "VIEW_3D"),
+    ("ANIMTOOLS_PT_graph_editor", "GRAPH_EDITOR"),
+])
+def test_sidebar_tabs_are_called_animtools(panel, space):
+    cls = getattr(bpy.types, panel)
+    assert (cls.bl_space_type, cls.bl_region_type, cls.bl_category) == (space, 'UI', "AnimTools")
+
+
+def test_preferences_have_their_defaults(addon_package):
+    prefs = bpy.context.preferences.addons[addon_package].preferences
+    assert prefs.collection_name == "AnimTools"
+    assert prefs.show_equations is True
+
+
+def test_disable_unregisters_everything_and_enable_restores_it(addon_package):
+    addon_utils.disable(addon_package, default_set=True)
+    try:
+        assert not hasattr(bpy.types, "ANIMTOOLS_OT_closest_points")
+        assert not hasattr(bpy.types, "ANIMTOOLS_PT_view3d")
+    finally:
+        addon_utils.enable(addon_package, default_set=True, persistent=True)
+    assert hasattr(bpy.types, "ANIMTOOLS_OT_closest_points")
+    assert hasattr(bpy.types, "ANIMTOOLS_PT_view3d")
+
+
+INSTALL_SCRIPT = textwrap.dedent("""
+    import os, sys, tempfile
+    os.environ["BLENDER_USER_RESOURCES"] = tempfile.mkdtemp()
+    import bpy
+    zip_path = sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else sys.argv[1]
+    result = bpy.ops.extensions.package_install_files(
+        filepath=zip_path, repo="user_default", enable_on_install=True)
+    assert result == {'FINISHED'}, result
+    assert "bl_ext.user_default.animtools" in bpy.context.preferences.addons
+    a = bpy.data.objects.new("A", None)
+    b = bpy.data.objects.new("B", None)
+    b.location = (2.0, 0.0, 5.0)
+    b.rotation_euler = (1.5707963267948966, 0.0, 0.0)
+    for ob in (a, b):
+        bpy.context.scene.collection.objects.link(ob)
+    bpy.context.view_layer.update()
+    assert bpy.ops.animtools.closest_points(first="A", second="B") == {'FINISHED'}
+    print("installed-and-ran", bpy.data.objects["Closest A B"]["distance"])
+""")
+
+
+def test_built_zip_installs_and_enables_in_a_fresh_blender(tmp_path):
+    build = subprocess.run(
+        blender_session.blender_command(CHECKOUT / "scripts" / "build.py", "--output-dir", str(tmp_path)),
+        capture_output=True, text=True)
+    assert build.returncode == 0, build.stdout + build.stderr
+    (zip_path,) = tmp_path.glob("animtools-*.zip")
+    script = tmp_path / "install.py"
+    script.write_text(INSTALL_SCRIPT)
+    run = subprocess.run(blender_session.blender_command(script, str(zip_path)), capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    # A's Z axis is the world Z axis; B's, turned a quarter about X, runs
+    # parallel to Y through x = 2: the two lines are 2 apart.
+    line = next(line for line in run.stdout.splitlines() if line.startswith("installed-and-ran"))
+    assert float(line.split()[1]) == pytest.approx(2.0, abs=1e-6)
