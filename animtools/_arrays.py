@@ -7,7 +7,7 @@ instead of a numpy broadcasting error or a silent NaN result.
 
 import numpy as np
 
-from .errors import InvalidInputError
+from .errors import DegenerateGeometryError, InvalidInputError
 
 
 def as_float_array(value, name, trailing=None, finite=True):
@@ -31,3 +31,37 @@ def as_float_array(value, name, trailing=None, finite=True):
     if finite and not np.all(np.isfinite(array)):
         raise InvalidInputError(f"{name} contains NaN or infinite values")
     return array
+
+
+def first_index(mask):
+    """Index tuple of the first True entry of ``mask`` (``()`` for a scalar)."""
+    return tuple(int(i) for i in np.argwhere(mask)[0]) if np.ndim(mask) else ()
+
+
+def require_nonzero(lengths, what):
+    """Raise :class:`DegenerateGeometryError` where any of ``lengths`` is zero."""
+    zero = np.asarray(lengths) == 0
+    if np.any(zero):
+        raise DegenerateGeometryError(
+            f"{what} has zero length in {np.count_nonzero(zero)} of {zero.size} case(s)"
+            f" (first at index {first_index(zero)})"
+        )
+
+
+def vector_norm(v):
+    """Euclidean length along the last axis, safe from overflow and underflow.
+
+    Scaling by the largest component first keeps the squares finite for
+    |v| ~ 1e160 and non-zero for |v| ~ 1e-160, so only a vector that really
+    is zero gets length zero.
+    """
+    scale = np.max(np.abs(v), axis=-1, keepdims=True)
+    safe_scale = np.where(scale > 0, scale, 1.0)
+    return scale[..., 0] * np.sqrt(np.sum((v / safe_scale) ** 2, axis=-1))
+
+
+def unit_vectors(v, what):
+    """``v`` divided by its length along the last axis; zero vectors raise."""
+    lengths = vector_norm(v)
+    require_nonzero(lengths, what)
+    return v / lengths[..., None]

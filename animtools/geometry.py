@@ -17,7 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._arrays import as_float_array
+from ._arrays import as_float_array, require_nonzero, vector_norm
 from .errors import DegenerateGeometryError, InvalidInputError
 
 __all__ = [
@@ -97,34 +97,17 @@ def _normal_argument(normal, leading_shape, name="normal"):
             f"{name} of shape {normal.shape} does not broadcast against "
             f"leading shape {leading_shape}"
         ) from None
-    _require_nonzero(_norm(normal), name)
+    require_nonzero(vector_norm(normal), name)
     return normal
-
-
-def _require_nonzero(lengths, what):
-    zero = np.asarray(lengths) == 0
-    if np.any(zero):
-        raise DegenerateGeometryError(
-            f"{what} has zero length in {np.count_nonzero(zero)} of {zero.size} case(s)"
-        )
 
 
 # ---------------------------------------------------------------------------
 # numerical building blocks
 
 
-def _norm(v):
-    # Scaling by the largest component keeps the squares from overflowing
-    # (|v| ~ 1e160) or underflowing to zero (|v| ~ 1e-160), so only a vector
-    # that really is zero gets length zero.
-    scale = np.max(np.abs(v), axis=-1, keepdims=True)
-    safe_scale = np.where(scale > 0, scale, 1.0)
-    return scale[..., 0] * np.sqrt(np.sum((v / safe_scale) ** 2, axis=-1))
-
-
 def _unit(v, what):
-    lengths = _norm(v)
-    _require_nonzero(lengths, what)
+    lengths = vector_norm(v)
+    require_nonzero(lengths, what)
     return v / lengths[..., None], lengths
 
 
@@ -159,7 +142,7 @@ def length(v):
 
     Any number of components; overflow- and underflow-safe.
     """
-    return _norm(_vectors(v, "v"))
+    return vector_norm(_vectors(v, "v"))
 
 
 def normalize(v):
@@ -181,7 +164,7 @@ def angle_between(a, b):
     a, b = _vector_arguments((3,), a=a, b=b)
     a_unit, _ = _unit(a, "angle_between: a")
     b_unit, _ = _unit(b, "angle_between: b")
-    return np.arctan2(_norm(np.cross(a_unit, b_unit)), _dot(a_unit, b_unit))
+    return np.arctan2(vector_norm(np.cross(a_unit, b_unit)), _dot(a_unit, b_unit))
 
 
 def project_onto(a, b):
@@ -206,7 +189,7 @@ def coordinates_in_frame(v, x_axis, y_axis, z_axis, tolerance=1e-6):
         (3,), v=v, x_axis=x_axis, y_axis=y_axis, z_axis=z_axis
     )
     for name, axis in (("x_axis", x_axis), ("y_axis", y_axis), ("z_axis", z_axis)):
-        _require_nonzero(_norm(axis), f"coordinates_in_frame: {name}")
+        require_nonzero(vector_norm(axis), f"coordinates_in_frame: {name}")
     frame = np.stack(np.broadcast_arrays(x_axis, y_axis, z_axis), axis=-2)
     gram = frame @ np.swapaxes(frame, -1, -2)
     worst = np.max(np.abs(gram - np.eye(3)), initial=0.0)
@@ -227,7 +210,7 @@ def distance_point_to_line(p, line_point, line_direction):
         (3,), p=p, line_point=line_point, line_direction=line_direction
     )
     direction, _ = _unit(line_direction, "distance_point_to_line: line_direction")
-    return _norm(np.cross(p - line_point, direction))
+    return vector_norm(np.cross(p - line_point, direction))
 
 
 # ---------------------------------------------------------------------------
@@ -286,7 +269,7 @@ def closest_points_between_lines(a, v, b, w, parallel_tolerance=_DEGENERACY_TOLE
     t = t_unit / w_length
     point_on_first = a + s[..., None] * v
     point_on_second = b + t[..., None] * w
-    distance = _norm(point_on_second - point_on_first)
+    distance = vector_norm(point_on_second - point_on_first)
     return ClosestPoints(s, t, point_on_first, point_on_second, distance, parallel)
 
 
@@ -313,7 +296,7 @@ def triangle_area(v1, v2, v3, normal=None):
             )
         return 0.5 * _cross_2d(first_edge, second_edge)
     doubled_area = np.cross(first_edge, second_edge)
-    area = 0.5 * _norm(doubled_area)
+    area = 0.5 * vector_norm(doubled_area)
     if normal is None:
         return area
     leading = np.broadcast_shapes(v1.shape, v2.shape, v3.shape)[:-1]
@@ -353,7 +336,7 @@ def polygon_area(vertices, normal=None):
     else:
         reference = _normal_argument(normal, vertices.shape[:-2])
     signs = np.sign(np.sum(fan * reference[..., None, :], axis=-1))
-    area = 0.5 * np.sum(signs * _norm(fan), axis=-1)
+    area = 0.5 * np.sum(signs * vector_norm(fan), axis=-1)
     return np.abs(area) if normal is None else area
 
 
@@ -370,11 +353,11 @@ def interior_angle(a, b, c):
     components.  A zero-length edge at ``b`` raises DegenerateGeometryError.
     """
     a, b, c = _vector_arguments(None, a=a, b=b, c=c)
-    side_to_a = _norm(a - b)
-    side_to_c = _norm(c - b)
-    opposite = _norm(a - c)
-    _require_nonzero(side_to_a, "interior_angle: edge from b to a")
-    _require_nonzero(side_to_c, "interior_angle: edge from b to c")
+    side_to_a = vector_norm(a - b)
+    side_to_c = vector_norm(c - b)
+    opposite = vector_norm(a - c)
+    require_nonzero(side_to_a, "interior_angle: edge from b to a")
+    require_nonzero(side_to_c, "interior_angle: edge from b to c")
     cosine = (side_to_a**2 + side_to_c**2 - opposite**2) / (2.0 * side_to_a * side_to_c)
     return np.arccos(np.clip(cosine, -1.0, 1.0))
 
@@ -396,7 +379,7 @@ def barycentric(p, v1, v2, v3):
     first_edge, second_edge, to_point = v2 - v1, v3 - v1, p - v1
     # Dividing by the longer edge makes the Gram entries O(1), so tiny or
     # huge triangles neither underflow nor overflow in the determinant.
-    scale = np.maximum(_norm(first_edge), _norm(second_edge))[..., None]
+    scale = np.maximum(vector_norm(first_edge), vector_norm(second_edge))[..., None]
     safe_scale = np.where(scale > 0, scale, 1.0)
     first_edge, second_edge, to_point = (
         first_edge / safe_scale,
@@ -423,9 +406,9 @@ def barycentric(p, v1, v2, v3):
 def _project_to_polygon_plane(vertices, points):
     """2-D coordinates of polygon vertices and points in the polygon's plane."""
     centre = np.mean(vertices, axis=0)
-    extent = np.max(_norm(vertices - centre))
+    extent = np.max(vector_norm(vertices - centre))
     normal = _newell_normal(vertices)
-    normal_length = _norm(normal)
+    normal_length = vector_norm(normal)
     if normal_length <= _DEGENERACY_TOLERANCE * extent**2:
         raise DegenerateGeometryError("polygon_barycentric: polygon has zero area")
     unit_normal = normal / normal_length
@@ -433,7 +416,7 @@ def _project_to_polygon_plane(vertices, points):
     # the in-plane axis far from a zero cross product.
     helper_axis = np.eye(3)[np.argmin(np.abs(unit_normal))]
     first_axis = np.cross(unit_normal, helper_axis)
-    first_axis /= _norm(first_axis)
+    first_axis /= vector_norm(first_axis)
     second_axis = np.cross(unit_normal, first_axis)
     basis = np.stack([first_axis, second_axis], axis=-1)
     return (vertices - centre) @ basis, (points - centre) @ basis
@@ -517,14 +500,14 @@ def polygon_barycentric(p, vertices):
     # Working in units of the polygon's size makes the tolerances below
     # absolute and keeps products of areas far from overflow or underflow.
     centre = np.mean(plane_vertices, axis=0)
-    extent = np.max(_norm(plane_vertices - centre))
+    extent = np.max(vector_norm(plane_vertices - centre))
     if extent == 0:
         raise DegenerateGeometryError("polygon_barycentric: polygon has zero area")
     polygon = (plane_vertices - centre) / extent
     points = (plane_points - centre) / extent
 
     edges = np.roll(polygon, -1, axis=0) - polygon
-    edge_lengths = _norm(edges)
+    edge_lengths = vector_norm(edges)
     zero_edges = np.flatnonzero(edge_lengths == 0)
     if zero_edges.size:
         start = zero_edges[0]

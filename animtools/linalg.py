@@ -297,7 +297,11 @@ def determinant(a):
     result = np.empty(flat.shape[0])
     for block in _blocks(flat.shape[0], n):
         work = _columns_last(flat[block])
-        _, parity, singular, _ = _factor_block(work, rtol=0.0)
+        # Entries near the bottom of float64's range (subnormals) can leave a
+        # tiny pivot that overflows the multipliers; the product is then
+        # inf or NaN, as LAPACK's would be, without a warning.
+        with np.errstate(over="ignore", invalid="ignore"):
+            _, parity, singular, _ = _factor_block(work, rtol=0.0)
         diagonal = work[np.arange(n), np.arange(n)]
         result[block] = np.where(singular, 0.0, parity * np.prod(diagonal, axis=0))
     return result.reshape(a.shape[:-2])

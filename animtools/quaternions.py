@@ -13,7 +13,7 @@ meaning and raises :class:`DegenerateGeometryError`.
 
 import numpy as np
 
-from ._arrays import as_float_array
+from ._arrays import as_float_array, first_index, unit_vectors, vector_norm
 from .errors import DegenerateGeometryError, InvalidInputError
 
 __all__ = [
@@ -49,26 +49,6 @@ _SLERP_LERP_ANGLE = 1e-9
 
 def _quat(q, name):
     return as_float_array(q, name, trailing=(4,))
-
-
-def _first_index(mask):
-    return tuple(int(i) for i in np.argwhere(mask)[0]) if mask.ndim else ()
-
-
-def _unit(a, name):
-    """Divide vectors along the last axis by their length; zero raises.
-
-    Dividing by the largest component first keeps squares from underflowing
-    (a quaternion of size 1e-200 is still a direction) or overflowing.
-    """
-    scale = np.max(np.abs(a), axis=-1, keepdims=True)
-    zero = scale[..., 0] == 0.0
-    if np.any(zero):
-        raise DegenerateGeometryError(
-            f"{name} has zero length (first at index {_first_index(zero)})"
-        )
-    scaled = a / scale
-    return scaled / np.sqrt(np.sum(scaled * scaled, axis=-1, keepdims=True))
 
 
 def _cross(a, b):
@@ -108,10 +88,7 @@ def conjugate(q):
 
 def norm(q):
     """Magnitude ``sqrt(s^2 + x^2 + y^2 + z^2)`` (Eq. B.48), shape ``(...)``."""
-    q = _quat(q, "q")
-    scale = np.max(np.abs(q), axis=-1)
-    safe = np.where(scale == 0.0, 1.0, scale)[..., None]
-    return scale * np.sqrt(np.sum((q / safe) ** 2, axis=-1))
+    return vector_norm(_quat(q, "q"))
 
 
 def normalize(q):
@@ -119,7 +96,7 @@ def normalize(q):
 
     Raises :class:`DegenerateGeometryError` for a zero quaternion.
     """
-    return _unit(_quat(q, "q"), "q")
+    return unit_vectors(_quat(q, "q"), "q")
 
 
 def inverse(q):
@@ -129,7 +106,7 @@ def inverse(q):
     Raises :class:`DegenerateGeometryError` for a zero quaternion.
     """
     q = _quat(q, "q")
-    unit = _unit(q, "q")
+    unit = unit_vectors(q, "q")
     # conj(q)/|q|^2 == conj(unit)/|q|; dividing once by |q| avoids squaring
     # a norm that may overflow or underflow.
     return _conjugate(unit) / norm(q)[..., None]
@@ -151,7 +128,7 @@ def rotate_vectors(q, v):
     :class:`DegenerateGeometryError`.  ``q`` and ``v`` broadcast against each
     other over their leading dimensions.
     """
-    q = _unit(_quat(q, "q"), "q")
+    q = unit_vectors(_quat(q, "q"), "q")
     v = as_float_array(v, "v", trailing=(3,))
     s, u = q[..., :1], q[..., 1:]
     t = 2.0 * _cross(u, v)
@@ -165,7 +142,7 @@ def from_axis_angle(axis, angle):
     :class:`DegenerateGeometryError`); ``angle`` (...) is in radians, right
     handed about the axis.  The two broadcast against each other.
     """
-    axis = _unit(as_float_array(axis, "axis", trailing=(3,)), "axis")
+    axis = unit_vectors(as_float_array(axis, "axis", trailing=(3,)), "axis")
     half = 0.5 * as_float_array(angle, "angle")[..., None]
     return np.concatenate(
         (np.broadcast_to(np.cos(half), np.broadcast(half, axis[..., :1]).shape),
@@ -184,10 +161,10 @@ def to_axis_angle(q):
     reported as ``(1, 0, 0)`` with angle 0.  At angle pi, ``a`` and ``-a``
     are the same rotation and either may be returned.
     """
-    q = _unit(_quat(q, "q"), "q")
+    q = unit_vectors(_quat(q, "q"), "q")
     q = np.where(q[..., :1] < 0.0, -q, q)
     v = q[..., 1:]
-    length = np.sqrt(np.sum(v * v, axis=-1))
+    length = vector_norm(v)
     angle = 2.0 * np.arctan2(length, q[..., 0])
     no_axis = length == 0.0
     safe = np.where(no_axis, 1.0, length)[..., None]
@@ -202,7 +179,7 @@ def to_matrix(q):
     zero quaternion raises :class:`DegenerateGeometryError`.  The matrix
     acts on column vectors: ``to_matrix(q) @ v == rotate_vectors(q, v)``.
     """
-    q = _unit(_quat(q, "q"), "q")
+    q = unit_vectors(_quat(q, "q"), "q")
     s, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
     xx, yy, zz = x * x, y * y, z * z
     xy, xz, yz = x * y, x * z, y * z
@@ -245,7 +222,7 @@ def from_matrix(m, tolerance=1e-6):
     if np.any(bad):
         raise InvalidInputError(
             f"m is not a rotation matrix within tolerance {tolerance} "
-            f"(first at index {_first_index(bad)}): it must be orthogonal with det +1"
+            f"(first at index {first_index(bad)}): it must be orthogonal with det +1"
         )
     m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
     m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
@@ -280,8 +257,8 @@ def double(p, q):
     ``p.q >= 0``.  ``p`` and ``q`` are normalised first, since the formula
     holds only for unit quaternions; the result is then a unit quaternion.
     """
-    p = _unit(_quat(p, "p"), "p")
-    q = _unit(_quat(q, "q"), "q")
+    p = unit_vectors(_quat(p, "p"), "p")
+    q = unit_vectors(_quat(q, "q"), "q")
     return 2.0 * np.sum(p * q, axis=-1, keepdims=True) * q - p
 
 
@@ -318,8 +295,8 @@ def same_rotation(q1, q2, atol=1e-12):
     Returns a boolean array of the broadcast leading shape.  A zero
     quaternion raises :class:`DegenerateGeometryError`.
     """
-    a = _unit(_quat(q1, "q1"), "q1")
-    b = _unit(_quat(q2, "q2"), "q2")
+    a = unit_vectors(_quat(q1, "q1"), "q1")
+    b = unit_vectors(_quat(q2, "q2"), "q2")
     return np.all(np.abs(a - b) <= atol, axis=-1) | np.all(np.abs(a + b) <= atol, axis=-1)
 
 
@@ -332,11 +309,10 @@ def angle_between(q1, q2):
     precision for tiny angles where ``2 acos(|q1.q2|)`` loses half the
     digits.  Both inputs are normalised first.
     """
-    a = _unit(_quat(q1, "q1"), "q1")
-    b = _unit(_quat(q2, "q2"), "q2")
+    a = unit_vectors(_quat(q1, "q1"), "q1")
+    b = unit_vectors(_quat(q2, "q2"), "q2")
     relative = _multiply(_conjugate(a), b)
-    length = np.sqrt(np.sum(relative[..., 1:] ** 2, axis=-1))
-    return 2.0 * np.arctan2(length, np.abs(relative[..., 0]))
+    return 2.0 * np.arctan2(vector_norm(relative[..., 1:]), np.abs(relative[..., 0]))
 
 
 def slerp(q1, q2, t, shortest_path=True):
@@ -360,19 +336,19 @@ def slerp(q1, q2, t, shortest_path=True):
     ``t`` may lie outside [0, 1] (extrapolation).  ``q1``, ``q2`` (..., 4) and
     ``t`` (...) broadcast; the result has shape ``broadcast + (4,)``.
     """
-    a = _unit(_quat(q1, "q1"), "q1")
-    b = _unit(_quat(q2, "q2"), "q2")
+    a = unit_vectors(_quat(q1, "q1"), "q1")
+    b = unit_vectors(_quat(q2, "q2"), "q2")
     t = as_float_array(t, "t")[..., None]
     if shortest_path:
         b = hemisphere_of(b, a)
-    apart = np.sqrt(np.sum((a - b) ** 2, axis=-1, keepdims=True))
-    together = np.sqrt(np.sum((a + b) ** 2, axis=-1, keepdims=True))
+    apart = vector_norm(a - b)[..., None]
+    together = vector_norm(a + b)[..., None]
     omega = 2.0 * np.arctan2(apart, together)
     antipodal = np.pi - omega < _SLERP_LERP_ANGLE
     if np.any(antipodal):
         raise DegenerateGeometryError(
             "slerp between antipodal quaternions without shortest_path has no "
-            f"defined arc (first at index {_first_index(antipodal[..., 0])})"
+            f"defined arc (first at index {first_index(antipodal[..., 0])})"
         )
     small = omega < _SLERP_LERP_ANGLE
     sin_omega = np.where(small, 1.0, np.sin(omega))

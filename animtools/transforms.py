@@ -8,7 +8,7 @@ noted, (..., 3, 3); every function broadcasts over leading dimensions.
 
 import numpy as np
 
-from ._arrays import as_float_array
+from ._arrays import as_float_array, first_index, unit_vectors
 from .errors import DegenerateGeometryError, InvalidInputError
 from .linalg import inverse
 
@@ -25,10 +25,6 @@ __all__ = [
 ]
 
 
-def _first_index(mask):
-    return tuple(int(i) for i in np.argwhere(mask)[0]) if mask.ndim else ()
-
-
 def _matrix(m, name="m"):
     m = as_float_array(m, name, trailing=(None, None))
     if m.shape[-2:] not in ((3, 3), (4, 4)):
@@ -40,17 +36,6 @@ def _apply(a, v):
     # matmul broadcasts the batch dimensions of a (..., 3, 3) against those
     # of v (..., 3) only once v is a column (..., 3, 1).
     return (a @ v[..., None])[..., 0]
-
-
-def _unit_rows(a, name):
-    scale = np.max(np.abs(a), axis=-1, keepdims=True)
-    zero = scale[..., 0] == 0.0
-    if np.any(zero):
-        raise DegenerateGeometryError(f"{name} has zero length (first at index {_first_index(zero)})")
-    # Dividing by the largest component first keeps the squares finite for
-    # vectors of any magnitude.
-    scaled = a / scale
-    return scaled / np.sqrt(np.sum(scaled * scaled, axis=-1, keepdims=True))
 
 
 def homogeneous(m3, t=None):
@@ -122,7 +107,7 @@ def axis_angle_matrix(axis, angle):
     normalised first (a zero axis raises :class:`DegenerateGeometryError`);
     ``angle`` (...) is in radians, right handed.  Shape (..., 3, 3).
     """
-    a = _unit_rows(as_float_array(axis, "axis", trailing=(3,)), "axis")
+    a = unit_vectors(as_float_array(axis, "axis", trailing=(3,)), "axis")
     theta = as_float_array(angle, "angle")[..., None, None]
     outer = a[..., :, None] * a[..., None, :]
     return outer + np.cos(theta) * (np.eye(3) - outer) + np.sin(theta) * skew_matrix(a)
@@ -154,7 +139,7 @@ def transform_points(m, p):
     if np.any(at_infinity):
         raise DegenerateGeometryError(
             "transformed point has homogeneous w == 0 and lies at infinity "
-            f"(first at index {_first_index(at_infinity)})"
+            f"(first at index {first_index(at_infinity)})"
         )
     return out
 
@@ -191,5 +176,5 @@ def transform_normals(m, n, normalize=True):
     inverse_transpose = np.swapaxes(inverse(m[..., :3, :3]), -1, -2)
     out = _apply(inverse_transpose, n)
     if normalize:
-        out = _unit_rows(out, "transformed normal")
+        out = unit_vectors(out, "transformed normal")
     return out

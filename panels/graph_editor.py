@@ -3,15 +3,13 @@
 
 import bpy
 
-from .view3d import draw_tool
+from .view3d import SidebarTab, draw_tool
 
 
-class ANIMTOOLS_PT_graph_editor(bpy.types.Panel):
+class ANIMTOOLS_PT_graph_editor(SidebarTab, bpy.types.Panel):
     bl_label = "AnimTools"
     bl_idname = "ANIMTOOLS_PT_graph_editor"
     bl_space_type = 'GRAPH_EDITOR'
-    bl_region_type = 'UI'
-    bl_category = "AnimTools"
 
     def draw(self, context):
         layout = self.layout

@@ -16,6 +16,9 @@ if str(CHECKOUT) not in sys.path:
 from hypothesis import settings  # noqa: E402
 
 # No example database on disk (the tree stays clean) and no per-example
-# deadline (CI machines are slow and shared).
+# deadline (CI machines are slow and shared).  Locally each run draws fresh
+# examples; under CI the draw is fixed, so a landing is judged on the code,
+# not on the luck of the draw.
 settings.register_profile("animtools", database=None, deadline=None)
-settings.load_profile("animtools")
+settings.register_profile("animtools-ci", database=None, deadline=None, derandomize=True)
+settings.load_profile("animtools-ci" if os.environ.get("CI") else "animtools")

@@ -11,7 +11,8 @@ from hypothesis.extra import numpy as hnp
 from animtools import linalg
 from animtools.errors import InvalidInputError, SingularMatrixError
 
-finite = st.floats(-100, 100, allow_nan=False, allow_infinity=False)
+# Subnormal entries make both LAPACK's and our determinant meaningless.
+finite = st.floats(-100, 100, allow_nan=False, allow_infinity=False, allow_subnormal=False)
 
 
 def well_conditioned(n, seed):
