@@ -65,3 +65,14 @@ def unit_vectors(v, what):
     lengths = vector_norm(v)
     require_nonzero(lengths, what)
     return v / lengths[..., None]
+
+
+def row_blocks(count, numbers_per_row=16):
+    """Slices cutting ``count`` rows into blocks of about 128k numbers.
+
+    A numpy expression over a whole large array streams it through memory
+    once per operation; over cache-sized blocks the same operations run
+    several times faster, for a Python overhead that stays small.
+    """
+    size = max(1, (1 << 17) // numbers_per_row)
+    return [slice(start, min(start + size, count)) for start in range(0, count, size)]

@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._arrays import as_float_array
+from ._arrays import as_float_array, row_blocks
 from .errors import InvalidInputError, SingularMatrixError
 
 #: A matrix whose best row-scaled pivot falls below this is treated as
@@ -65,18 +65,6 @@ def _square_stack(a, name="a"):
     if a.shape[-1] == 0:
         raise InvalidInputError(f"{name} must not be empty, got shape {a.shape}")
     return a
-
-
-def _blocks(count, n):
-    """Slices that cut a stack of ``count`` n x n matrices into cache-sized blocks.
-
-    Each elimination step is a few numpy calls over a whole block; blocks of
-    about 128k numbers keep those calls in cache, where they run several
-    times faster than over the full stack, at a Python overhead that stays
-    small against the arithmetic.
-    """
-    size = max(1, (1 << 17) // (n * n))
-    return [slice(start, min(start + size, count)) for start in range(0, count, size)]
 
 
 def _columns_last(block):
@@ -204,7 +192,7 @@ def lu_factor(a, rtol=DEFAULT_RTOL, on_singular="raise"):
     parity = np.empty(flat.shape[0])
     singular = np.empty(flat.shape[0], dtype=bool)
     worst = np.empty(flat.shape[0])
-    for block in _blocks(flat.shape[0], n):
+    for block in row_blocks(flat.shape[0], n * n):
         work = _columns_last(flat[block])
         block_pivots, parity[block], singular[block], worst[block] = _factor_block(work, rtol)
         lu[block] = np.moveaxis(work, -1, 0)
@@ -247,7 +235,7 @@ def lu_solve(factorization, b):
     pivots = np.asarray(factorization.pivots).reshape(-1, n)
     singular = np.asarray(factorization.singular).reshape(-1)
     x = np.empty(b_flat.shape)
-    for block in _blocks(lu_flat.shape[0], n):
+    for block in row_blocks(lu_flat.shape[0], n * n):
         solved = _substitute_block(
             _columns_last(lu_flat[block]), pivots[block].T, singular[block], _columns_last(b_flat[block])
         )
@@ -275,7 +263,7 @@ def inverse(a, rtol=DEFAULT_RTOL, on_singular="raise"):
     result = np.empty_like(flat)
     singular = np.zeros(flat.shape[0], dtype=bool)
     worst = np.empty(flat.shape[0])
-    for block in _blocks(flat.shape[0], n):
+    for block in row_blocks(flat.shape[0], n * n):
         work = _columns_last(flat[block])
         pivots, _, singular[block], worst[block] = _factor_block(work, rtol)
         identity = np.zeros(work.shape)
@@ -286,16 +274,48 @@ def inverse(a, rtol=DEFAULT_RTOL, on_singular="raise"):
     return result.reshape(a.shape)
 
 
-def determinant(a):
-    """Determinant as the product of U's diagonal times the swap parity (Fig. B.2 ``val``).
+def _cofactor_determinant(a):
+    """Determinants of a block (n, n, batch), n <= 4, by cofactor expansion (Eq. B.8).
 
-    Never raises for singular input: an exactly singular matrix gives 0.
+    For n = 4 the expansion along the first two rows uses the six 2x2 minors
+    of each row pair (Laplace), which is Eq. B.8's recursion with the shared
+    sub-determinants computed once.
+    """
+    n, e = a.shape[0], a
+    if n == 1:
+        return e[0][0].copy()
+    if n == 2:
+        return e[0][0] * e[1][1] - e[0][1] * e[1][0]
+    if n == 3:
+        return (e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1])
+                - e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0])
+                + e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]))
+    total = 0.0
+    # Pairs of columns (j, k) of rows 0-1 against the complementary pair of rows 2-3.
+    for (j, k), (l, m), sign in (((0, 1), (2, 3), 1), ((0, 2), (1, 3), -1), ((0, 3), (1, 2), 1),
+                                 ((1, 2), (0, 3), 1), ((1, 3), (0, 2), -1), ((2, 3), (0, 1), 1)):
+        upper = e[0][j] * e[1][k] - e[0][k] * e[1][j]
+        lower = e[2][l] * e[3][m] - e[2][m] * e[3][l]
+        total = total + sign * upper * lower
+    return total
+
+
+def determinant(a):
+    """Determinant of one matrix or a stack (..., n, n).
+
+    Up to 4x4, the cofactor expansion of Eq. B.8; larger matrices use the
+    product of U's diagonal times the swap parity of the LU decomposition
+    (Fig. B.2 ``val``).  Never raises for singular input: an exactly
+    singular matrix gives 0.
     """
     a = _square_stack(a)
     n = a.shape[-1]
     flat = a.reshape(-1, n, n)
     result = np.empty(flat.shape[0])
-    for block in _blocks(flat.shape[0], n):
+    for block in row_blocks(flat.shape[0], n * n):
+        if n <= 4:
+            result[block] = _cofactor_determinant(_columns_last(flat[block]))
+            continue
         work = _columns_last(flat[block])
         # Entries near the bottom of float64's range (subnormals) can leave a
         # tiny pivot that overflows the multipliers; the product is then

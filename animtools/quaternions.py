@@ -13,7 +13,7 @@ meaning and raises :class:`DegenerateGeometryError`.
 
 import numpy as np
 
-from ._arrays import as_float_array, first_index, unit_vectors, vector_norm
+from ._arrays import as_float_array, first_index, row_blocks, unit_vectors, vector_norm
 from .errors import DegenerateGeometryError, InvalidInputError
 
 __all__ = [
@@ -217,36 +217,57 @@ def from_matrix(m, tolerance=1e-6):
         m = m[..., :3, :3]
     elif m.shape[-2:] != (3, 3):
         raise InvalidInputError(f"m must have trailing shape (3x3) or (4x4), got shape {m.shape}")
-    gram_error = np.max(np.abs(np.swapaxes(m, -1, -2) @ m - np.eye(3)), axis=(-2, -1))
-    bad = (gram_error > tolerance) | (np.linalg.det(m) <= 0.0)
+    flat = m.reshape(-1, 9)
+    q = np.empty((flat.shape[0], 4))
+    bad = np.empty(flat.shape[0], dtype=bool)
+    for block in row_blocks(flat.shape[0]):
+        # Entries as contiguous rows: every step below is a pass over memory
+        # the cache already holds.
+        entries = np.ascontiguousarray(flat[block].T)
+        q[block], bad[block] = _shepperd(entries, tolerance)
     if np.any(bad):
         raise InvalidInputError(
             f"m is not a rotation matrix within tolerance {tolerance} "
-            f"(first at index {first_index(bad)}): it must be orthogonal with det +1"
+            f"(first at index {first_index(bad.reshape(m.shape[:-2]))}): it must be orthogonal with det +1"
         )
-    m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
-    m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
-    m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
-    # Row i of this symmetric matrix is 4 q_i q, so any row with a large
-    # diagonal entry 4 q_i^2 determines q up to the common sign.
-    k = np.stack(
-        [
-            np.stack([1.0 + m00 + m11 + m22, m21 - m12, m02 - m20, m10 - m01], axis=-1),
-            np.stack([m21 - m12, 1.0 + m00 - m11 - m22, m01 + m10, m02 + m20], axis=-1),
-            np.stack([m02 - m20, m01 + m10, 1.0 - m00 + m11 - m22, m12 + m21], axis=-1),
-            np.stack([m10 - m01, m02 + m20, m12 + m21, 1.0 - m00 - m11 + m22], axis=-1),
-        ],
-        axis=-2,
+    return q.reshape(m.shape[:-2] + (4,))
+
+
+def _shepperd(entries, tolerance):
+    """Quaternions (n, 4) and a not-a-rotation mask from matrix entries (9, n)."""
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = entries
+    columns = ((m00, m10, m20), (m01, m11, m21), (m02, m12, m22))
+    gram_error = np.zeros(entries.shape[1])
+    for i in range(3):
+        for j in range(i, 3):
+            product = sum(a * b for a, b in zip(columns[i], columns[j])) - (1.0 if i == j else 0.0)
+            gram_error = np.maximum(gram_error, np.abs(product))
+    # det m = column 0 . (column 1 x column 2), the triple product of Eq. B.8.
+    det = (m00 * (m11 * m22 - m21 * m12) - m01 * (m10 * m22 - m20 * m12) + m02 * (m10 * m21 - m20 * m11))
+    bad = (gram_error > tolerance) | (det <= 0.0)
+    # 4 q_i q_j for every pair: the diagonal from the diagonal of Eq. B.59,
+    # the rest from sums and differences of its off-diagonal terms.
+    ww, xx = 1.0 + m00 + m11 + m22, 1.0 + m00 - m11 - m22
+    yy, zz = 1.0 - m00 + m11 - m22, 1.0 - m00 - m11 + m22
+    wx, wy, wz = m21 - m12, m02 - m20, m10 - m01
+    xy, xz, yz = m01 + m10, m02 + m20, m12 + m21
+    products = (
+        (ww, wx, wy, wz),
+        (wx, xx, xy, xz),
+        (wy, xy, yy, yz),
+        (wz, xz, yz, zz),
     )
-    diagonal = np.diagonal(k, axis1=-2, axis2=-1)
-    best = np.argmax(diagonal, axis=-1)
-    row = np.take_along_axis(k, best[..., None, None], axis=-2)[..., 0, :]
-    largest = np.take_along_axis(diagonal, best[..., None], axis=-1)
-    q = row / (2.0 * np.sqrt(largest))
+    # Shepperd: use the row of the largest square, the only square root
+    # taken, so nothing is divided by a small number (at least 1/4 of 4).
+    best = np.argmax(np.stack((ww, xx, yy, zz)), axis=0)
+    chosen = [best == i for i in range(4)]
+    largest = np.select(chosen, [ww, xx, yy, zz])
+    scale = 0.5 / np.sqrt(np.maximum(largest, np.finfo(np.float64).tiny))
+    q = np.stack([np.select(chosen, [row[j] for row in products]) * scale for j in range(4)], axis=-1)
     # The divisions above are exact for an orthogonal m; normalising absorbs
     # the drift of a matrix that is orthogonal only within ``tolerance``.
-    q = q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
-    return np.where(q[..., :1] < 0.0, -q, q)
+    q /= np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
+    return np.where(q[:, :1] < 0.0, -q, q), bad
 
 
 def double(p, q):

@@ -39,6 +39,14 @@ def reports_errors(execute):
     return wrapper
 
 
+def poll_object_mode(cls, context):
+    """Operators that add or key objects run in Object Mode only."""
+    if context.mode != 'OBJECT':
+        cls.poll_message_set("Switch to Object Mode first")
+        return False
+    return True
+
+
 def named_or_selected_objects(context, names, count, what):
     """``count`` objects: those named in ``names`` (empty strings skipped),
     else the active object followed by the other selected ones."""

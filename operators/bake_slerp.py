@@ -23,6 +23,8 @@ class ANIMTOOLS_OT_bake_slerp(bpy.types.Operator):
         name="Shortest Path", default=True,
         description="Turn the short way round; off turns the long way (q and -q are one rotation, Eq. B.58)")
 
+    poll = classmethod(_common.poll_object_mode)
+
     @_common.reports_errors
     def execute(self, context):
         source, target = _common.named_or_selected_objects(

@@ -22,6 +22,8 @@ class ANIMTOOLS_OT_closest_points(bpy.types.Operator):
     axis: bpy.props.EnumProperty(name="Axis", items=_AXES, default='Z',
                                  description="Local axis through each object's origin that defines its line")
 
+    poll = classmethod(_common.poll_object_mode)
+
     @_common.reports_errors
     def execute(self, context):
         first, second = _common.named_or_selected_objects(

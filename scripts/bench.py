@@ -97,16 +97,17 @@ def bench_matrix_to_quaternion(scale):
     return (lambda: quaternions.from_matrix(m)), (lambda: Rotation.from_matrix(m).as_quat()), compare
 
 
-@case("rotate vectors by quaternions", "scipy Rotation.apply")
+@case("rotate vectors by quaternions", "scipy Rotation.from_quat + apply")
 def bench_rotate(scale):
     from scipy.spatial.transform import Rotation
 
     rng = np.random.default_rng(5)
     count = int(1_000_000 * scale)
-    q = quaternions.normalize(rng.normal(size=(count, 4)))
+    q = rng.normal(size=(count, 4))
+    xyzw = np.roll(q, -1, axis=-1)
     v = rng.normal(size=(count, 3))
-    rotation = Rotation.from_quat(np.roll(q, -1, axis=-1))
-    return (lambda: quaternions.rotate_vectors(q, v)), (lambda: rotation.apply(v)), largest_difference
+    # Both sides start from raw (unnormalised) quaternions.
+    return (lambda: quaternions.rotate_vectors(q, v)), (lambda: Rotation.from_quat(xyzw).apply(v)), largest_difference
 
 
 @case("slerp between two keys", "scipy Slerp")
@@ -137,13 +138,15 @@ def bench_closest_points(scale):
         intersect = mathutils.geometry.intersect_line_line
         Vector = mathutils.Vector
         return np.array([
-            intersect(Vector(p), Vector(p + d), Vector(q), Vector(q + e))[0]
+            (lambda p1, p2: (p2 - p1).length)(*intersect(Vector(p), Vector(p + d), Vector(q), Vector(q + e)))
             for p, d, q, e in zip(a.tolist(), v, b.tolist(), w)
         ])
 
     def ours():
-        return geometry.closest_points_between_lines(a, v, b, w).point_on_first
+        return geometry.closest_points_between_lines(a, v, b, w).distance
 
+    # The distance is well conditioned even for nearly parallel lines, whose
+    # closest points mathutils (float32) places far from ours.
     return ours, theirs, largest_difference
 
 

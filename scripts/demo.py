@@ -68,10 +68,10 @@ def build_stage(scene):
                           size=40.0, location=(0.0, 0.0, -0.01))
     floor.name = "Floor"
     focus = link(bpy.data.objects.new("Camera Focus", None), stage)
-    focus.location = (0.0, 0.0, 1.2)
+    focus.location = (0.0, 0.8, 1.2)
     camera = link(bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera")), stage)
-    camera.location = (0.0, -13.0, 7.0)
-    camera.data.lens = 32
+    camera.location = (0.0, -11.5, 5.5)
+    camera.data.lens = 30
     track = camera.constraints.new('TRACK_TO')
     track.target = focus
     scene.camera = camera
@@ -83,6 +83,18 @@ def build_stage(scene):
     world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.55, 0.62, 0.72, 1.0)
     world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.6
     scene.world = world
+
+
+def label(text, location, collection, size=0.45):
+    """Flat text on the floor naming what stands behind it."""
+    curve = bpy.data.curves.new(f"Label {text}", 'FONT')
+    curve.body = text
+    curve.size = size
+    curve.align_x = 'CENTER'
+    ob = link(bpy.data.objects.new(f"Label {text}", curve), collection)
+    ob.location = location
+    ob.data.materials.append(bpy.data.materials.get("Label") or material("Label", (0.08, 0.08, 0.1)))
+    return ob
 
 
 def showcase_closest_points(scene):
@@ -110,6 +122,7 @@ def showcase_closest_points(scene):
     for index, point in enumerate(ends):
         add_primitive(bpy.ops.mesh.primitive_uv_sphere_add, group, accent, radius=0.16,
                       location=point).name = f"Closest point {index}"
+    label("closest points, Eq. B.30", (-3.8, -2.6, 0.0), group)
 
 
 def showcase_slerp(scene):
@@ -134,6 +147,7 @@ def showcase_slerp(scene):
         ghost.matrix_world = head.matrix_world.copy()
         ghost.location = (1.2 + 1.9 * index, 3.0, 1.0)
     scene.frame_set(1)
+    label("slerp, B.3.4", (3.5, -2.6, 0.0), group)
 
 
 def configure_render(scene, samples, resolution):

@@ -104,3 +104,16 @@ class TestBakeSlerp:
                                          frame_start=frames[0], frame_end=frames[1])
         assert scene_state() == before
         assert bpy.data.objects["Source"].animation_data is None
+
+
+@pytest.mark.parametrize("operator", ["closest_points", "bake_slerp"])
+def test_operators_refuse_to_run_outside_object_mode(operator):
+    mesh = bpy.data.objects.new("Mesh", bpy.data.meshes.new("Mesh"))
+    bpy.context.scene.collection.objects.link(mesh)
+    bpy.context.view_layer.objects.active = mesh
+    assert getattr(bpy.ops.animtools, operator).poll()
+    bpy.ops.object.mode_set(mode='EDIT')
+    try:
+        assert not getattr(bpy.ops.animtools, operator).poll()
+    finally:
+        bpy.ops.object.mode_set(mode='OBJECT')

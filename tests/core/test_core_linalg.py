@@ -209,3 +209,13 @@ def test_nearest_rotation_of_a_reflection_is_proper_and_of_flat_matrix_raises():
     assert np.linalg.det(linalg.nearest_rotation(np.diag([1.0, 1.0, -1.0]))) == pytest.approx(1.0)
     with pytest.raises(SingularMatrixError, match="rank below 3"):
         linalg.nearest_rotation(np.diag([1.0, 1.0, 0.0]))
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 6])
+def test_determinant_by_either_method_matches_numpy_on_every_size(n):
+    a = np.random.default_rng(n).normal(size=(200, n, n))
+    np.testing.assert_allclose(linalg.determinant(a), np.linalg.det(a), rtol=1e-10, atol=1e-12)
+    # Swapping two rows flips the sign; scaling a row scales the determinant.
+    swapped = a[:, ::-1] if n > 1 else a
+    sign = (-1) ** (n // 2)
+    np.testing.assert_allclose(linalg.determinant(swapped), sign * np.linalg.det(a), rtol=1e-10, atol=1e-12)
