@@ -106,7 +106,7 @@ def showcase_closest_points(scene):
     first.rotation_euler = (0.0, math.radians(35), 0.0)
     second = link(bpy.data.objects.new("Axis B", None), group)
     second.location = (-3.0, 1.5, 2.5)
-    second.rotation_euler = (math.radians(80), 0.0, math.radians(20))
+    second.rotation_euler = (math.radians(90), 0.0, math.radians(60))
     bpy.context.view_layer.update()
     bpy.ops.animtools.closest_points(first=first.name, second=second.name, axis='Z')
     segment = bpy.data.objects[f"Closest {first.name} {second.name}"]
@@ -145,7 +145,7 @@ def showcase_slerp(scene):
         ghost.data.materials.clear()
         ghost.data.materials.append(ghost_material if frame not in (1, 48) else head.data.materials[0])
         ghost.matrix_world = head.matrix_world.copy()
-        ghost.location = (1.2 + 1.9 * index, 3.0, 1.0)
+        ghost.location = (0.6 + 1.7 * index, 3.0, 1.0)
     scene.frame_set(1)
     label("slerp, B.3.4", (3.5, -2.6, 0.0), group)
 
