@@ -5,7 +5,7 @@ with numpy (inside Blender it is ``bl_ext.<repo>.animtools.animtools``).
 Arrays are float64 and every function broadcasts over leading dimensions.
 """
 
-from . import errors, geometry, linalg, quaternions, transforms
+from . import errors, geometry, linalg, quaternions, splines, tcb, transforms
 from .errors import (
     AnimToolsError,
     DegenerateGeometryError,
@@ -22,6 +22,8 @@ __all__ = [
     "geometry",
     "linalg",
     "quaternions",
+    "splines",
+    "tcb",
     "transforms",
 ]
 
