@@ -76,3 +76,15 @@ def row_blocks(count, numbers_per_row=16):
     """
     size = max(1, (1 << 17) // numbers_per_row)
     return [slice(start, min(start + size, count)) for start in range(0, count, size)]
+
+
+def in_unit_interval(value, name):
+    """``value`` as a float64 array whose entries all lie in [0, 1]."""
+    array = as_float_array(value, name)
+    outside = (array < 0.0) | (array > 1.0)
+    if np.any(outside):
+        raise InvalidInputError(
+            f"{name} must lie in [0, 1]; {np.count_nonzero(outside)} value(s) do not"
+            f" (first at index {first_index(outside)})"
+        )
+    return array

@@ -411,3 +411,30 @@ def b_spline(control_points):
     windows = np.stack([control_points[i:i + control_points.shape[0] - 3] for i in range(4)], axis=1)
     control = to_bezier(B_SPLINE_MATRIX, windows)
     return BezierSpline(np.arange(control_points.shape[0] - 2, dtype=np.float64), control, scalar)
+
+
+def fcurve_handles(spline):
+    """Keyframe handles that make an F-curve play ``spline`` exactly.
+
+    An F-curve segment is a cubic Bezier in (frame, value); with the inner
+    handles a third of the way along the interval in time, frame is linear
+    in the Bezier parameter, so the values follow the Bezier of the spline's
+    control points exactly.  Returns ``(left, right)``, each (n_knots, 2) as
+    (frame, value).  The first key's left and last key's right handle,
+    outside the curve, continue its end slopes.
+    """
+    if not spline.scalar:
+        raise InvalidInputError("F-curve handles need a scalar spline (one value per key)")
+    knots = spline.knots
+    width = np.diff(knots)
+    control = spline.control[..., 0]
+    right = np.empty((len(knots), 2))
+    left = np.empty((len(knots), 2))
+    right[:-1, 0] = knots[:-1] + width / 3.0
+    right[:-1, 1] = control[:, 1]
+    left[1:, 0] = knots[1:] - width / 3.0
+    left[1:, 1] = control[:, 2]
+    # Mirror the inner handles at the two ends.
+    left[0] = 2.0 * np.array([knots[0], control[0, 0]]) - right[0]
+    right[-1] = 2.0 * np.array([knots[-1], control[-1, 3]]) - left[-1]
+    return left, right

@@ -13,6 +13,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._arrays import as_float_array
+from .easing import parabolic_ease
 from .errors import InvalidInputError
 from .splines import BezierSpline, _check_loop, _end_tangents, _knots, _points, hermite_spline
 
@@ -143,30 +144,20 @@ def _slopes(outgoing, incoming, step_before, step_after, rule):
     return outgoing / after, incoming / before
 
 
-def parabolic_ease(u, ease_from, ease_to):
-    """Fraction of a segment covered at local time ``u`` under parabolic ease.
+def segment_ease(u, ease_from, ease_to):
+    """Fraction of a segment covered at local time ``u``, and its rate, under parabolic ease.
 
     Constant acceleration from rest over [0, ease_from], constant speed,
-    then constant deceleration to rest over [1 - ease_to, 1].  If the two
-    eases add up to more than 1 both are scaled down to sum to 1 (no coast).
-    Returns (s, ds/du); s(0) = 0, s(1) = 1, C1 in u.
+    then constant deceleration to rest over [1 - ease_to, 1]
+    (:func:`~animtools.easing.parabolic_ease`).  If the two eases of a
+    segment add up to more than 1 both are scaled down to sum to 1, as
+    animators expect of per-key ease, so the motion never coasts.
     """
-    u = np.asarray(u, dtype=np.float64)
-    a = np.asarray(ease_from, dtype=np.float64)
-    b = np.asarray(ease_to, dtype=np.float64)
-    total = a + b
+    ease_from = np.asarray(ease_from, dtype=np.float64)
+    ease_to = np.asarray(ease_to, dtype=np.float64)
+    total = ease_from + ease_to
     squeeze = np.where(total > 1.0, total, 1.0)
-    a, b = a / squeeze, b / squeeze
-    speed = 2.0 / (2.0 - a - b)  # cruise speed so that the distance is 1
-    accelerating = u < a
-    decelerating = u > 1.0 - b
-    rest = 1.0 - u
-    s = np.where(accelerating, speed * u * u / (2.0 * np.where(a > 0, a, 1.0)),
-                 np.where(decelerating, 1.0 - speed * rest * rest / (2.0 * np.where(b > 0, b, 1.0)),
-                          speed * (u - a / 2.0)))
-    ds = np.where(accelerating, speed * u / np.where(a > 0, a, 1.0),
-                  np.where(decelerating, speed * rest / np.where(b > 0, b, 1.0), speed))
-    return s, ds
+    return parabolic_ease(u, ease_from / squeeze, ease_to / squeeze, with_speed=True)
 
 
 class EasedSpline(NamedTuple):
@@ -189,7 +180,7 @@ class EasedSpline(NamedTuple):
         knots = self.spline.knots
         width = knots[segment + 1] - knots[segment]
         u = np.clip((np.asarray(t, dtype=np.float64) - knots[segment]) / width, 0.0, 1.0)
-        s, ds = parabolic_ease(u, self.ease_from[segment], self.ease_to[segment])
+        s, ds = segment_ease(u, self.ease_from[segment], self.ease_to[segment])
         return knots[segment] + s * width, ds
 
     def evaluate(self, t, derivative=0, segment=None):

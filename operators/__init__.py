@@ -3,4 +3,5 @@
 
 import bpy
 
-register, unregister = bpy.utils.register_submodule_factory(__name__, ("closest_points", "bake_slerp"))
+register, unregister = bpy.utils.register_submodule_factory(
+    __name__, ("tcb_data", "closest_points", "bake_slerp", "tcb_interpolate", "tcb_handlers"))

@@ -99,3 +99,36 @@ def remove_fcurve(id_data, fcurve):
         _channelbag(id_data, ensure=False).fcurves.remove(fcurve)
     else:
         assigned_action(id_data).fcurves.remove(fcurve)
+
+
+def action_curves(action):
+    """Every F-curve of ``action`` with the identifier of the slot it animates.
+
+    Yields ``(slot_identifier, fcurve)``; on versions without slots the
+    identifier is the empty string.
+    """
+    if not SLOTTED_ACTIONS:
+        for fcurve in action.fcurves:
+            yield "", fcurve
+        return
+    for layer in action.layers:
+        for strip in layer.strips:
+            for bag in getattr(strip, "channelbags", ()):
+                identifier = bag.slot.identifier if bag.slot else ""
+                for fcurve in bag.fcurves:
+                    yield identifier, fcurve
+
+
+def find_action_fcurve(action, slot_identifier, data_path, index):
+    """The F-curve of ``action`` for ``data_path[index]`` in the given slot, or None."""
+    for identifier, fcurve in action_curves(action):
+        if identifier == slot_identifier and fcurve.data_path == data_path and fcurve.array_index == index:
+            return fcurve
+    return None
+
+
+def slot_identifier(id_data):
+    """Identifier of the slot through which ``id_data`` is animated ('' without slots)."""
+    if not SLOTTED_ACTIONS or id_data.animation_data is None or id_data.animation_data.action_slot is None:
+        return ""
+    return id_data.animation_data.action_slot.identifier

@@ -102,9 +102,9 @@ def test_closed_keys_loop_smoothly():
         tcb.kochanek_bartels(times, values + np.arange(5), end="closed")
 
 
-def test_parabolic_ease_closed_form():
+def test_segment_ease_closed_form():
     u = np.linspace(0, 1, 1001)
-    s, ds = tcb.parabolic_ease(u, 0.3, 0.2)
+    s, ds = tcb.segment_ease(u, 0.3, 0.2)
     speed = 2.0 / (2.0 - 0.5)
     assert s[0] == 0.0 and s[-1] == pytest.approx(1.0)
     assert np.all(np.diff(s) >= 0)
@@ -112,11 +112,11 @@ def test_parabolic_ease_closed_form():
     middle = (u > 0.3) & (u < 0.8)
     np.testing.assert_allclose(ds[middle], speed)
     np.testing.assert_allclose(np.gradient(s, u)[1:-1], ds[1:-1], atol=2e-3)
-    identity, one = tcb.parabolic_ease(u, 0.0, 0.0)
+    identity, one = tcb.segment_ease(u, 0.0, 0.0)
     np.testing.assert_allclose(identity, u)
     np.testing.assert_allclose(one, 1.0)
     # Eases adding up to more than 1 are scaled to meet in the middle.
-    s, ds = tcb.parabolic_ease(np.array([0.5]), 0.9, 0.9)
+    s, ds = tcb.segment_ease(np.array([0.5]), 0.9, 0.9)
     assert s[0] == pytest.approx(0.5) and ds[0] == pytest.approx(2.0)
 
 

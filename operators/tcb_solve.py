@@ -1,0 +1,251 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Solve an F-curve's TCB keys with the core and write the result as Bezier keys.
+
+Reading and writing go through ``foreach_get``/``foreach_set`` on every key
+attribute at once.  Planning (:func:`plan`) never changes Blender data, so
+an operator can plan every curve first and write only when all succeeded.
+"""
+
+import contextlib
+import hashlib
+from typing import NamedTuple
+
+import bpy
+import numpy as np
+
+from ..animtools import splines, tcb
+from ..animtools.errors import AnimToolsError
+from . import compat
+
+
+def _enum_values(name):
+    return {item.identifier: item.value for item in bpy.types.Keyframe.bl_rna.properties[name].enum_items}
+
+
+HANDLE_TYPES = _enum_values("handle_left_type")
+INTERPOLATIONS = _enum_values("interpolation")
+KEY_TYPES = _enum_values("type")
+
+#: Every attribute of a key that must survive a rewrite: (width, dtype).
+KEY_FIELDS = {
+    "co": (2, np.float32), "handle_left": (2, np.float32), "handle_right": (2, np.float32),
+    "handle_left_type": (1, np.int32), "handle_right_type": (1, np.int32),
+    "interpolation": (1, np.int32), "easing": (1, np.int32), "type": (1, np.int32),
+    "back": (1, np.float32), "amplitude": (1, np.float32), "period": (1, np.float32),
+    "select_control_point": (1, bool), "select_left_handle": (1, bool), "select_right_handle": (1, bool),
+}
+PARAMETERS = ("tension", "continuity", "bias", "ease_to", "ease_from")
+# Keys AnimTools inserted to represent ease are found by frame, to this precision.
+_FRAME_MATCH = 1e-3
+
+
+def read_points(fcurve):
+    count = len(fcurve.keyframe_points)
+    points = {}
+    for name, (width, dtype) in KEY_FIELDS.items():
+        buffer = np.empty(count * width, dtype=dtype)
+        fcurve.keyframe_points.foreach_get(name, buffer)
+        points[name] = buffer.reshape(count, width) if width > 1 else buffer
+    return points
+
+
+def write_points(fcurve, points):
+    keys = fcurve.keyframe_points
+    keys.clear()
+    keys.add(len(points["co"]))
+    for name, (_, dtype) in KEY_FIELDS.items():
+        keys.foreach_set(name, np.ascontiguousarray(points[name], dtype=dtype).reshape(-1))
+    fcurve.update()
+
+
+def signature(points):
+    """A digest of the keys' frames and values, to notice edits."""
+    return hashlib.sha1(np.ascontiguousarray(points["co"], dtype=np.float32).tobytes()).hexdigest()
+
+
+class Parameters(NamedTuple):
+    """Per user key: whether it is a TCB key, and its five values."""
+
+    is_tcb: np.ndarray
+    values: dict
+
+
+class Plan(NamedTuple):
+    points: dict
+    user_frames: np.ndarray
+    is_tcb: np.ndarray
+    values: dict
+    inserted_frames: np.ndarray
+    max_error: float
+
+
+def describe(fcurve):
+    return f"{fcurve.data_path}[{fcurve.array_index}]"
+
+
+def split_inserted(points, record):
+    """Mask of keys that AnimTools inserted for ease (and may replace)."""
+    frames = points["co"][:, 0].astype(np.float64)
+    inserted = np.array([item.frame for item in record.inserted]) if record is not None else np.zeros(0)
+    generated = points["type"] == KEY_TYPES['GENERATED']
+    if not len(inserted):
+        return np.zeros(len(frames), dtype=bool)
+    near = np.min(np.abs(frames[:, None] - inserted[None, :]), axis=1) <= _FRAME_MATCH
+    return near & generated
+
+
+def stored_parameters(record, user_frames):
+    """The record's TCB keys matched to the curve's current user keys.
+
+    With as many keys as at the last solve they match by position, so
+    moved keys keep their settings; otherwise by frame.
+    """
+    count = len(user_frames)
+    is_tcb = np.zeros(count, dtype=bool)
+    values = {name: np.zeros(count) for name in PARAMETERS}
+    if record is None:
+        return Parameters(is_tcb, values)
+    by_position = record.key_count == count
+    for key in record.keys:
+        if by_position:
+            index = key.index if 0 <= key.index < count else None
+        else:
+            distance = np.abs(user_frames - key.frame)
+            index = int(np.argmin(distance)) if distance.min() <= _FRAME_MATCH else None
+        if index is None:
+            continue
+        is_tcb[index] = True
+        for name in PARAMETERS:
+            values[name][index] = getattr(key, name)
+    return Parameters(is_tcb, values)
+
+
+def plan(fcurve, record, parameters=None, rule=None, end=None, tolerance=None):
+    """Work out the new keys of ``fcurve``; raises AnimToolsError, changes nothing.
+
+    ``parameters`` (from :func:`stored_parameters`, possibly edited) default
+    to the record's; ``rule``, ``end`` and ``tolerance`` to the record's.
+    """
+    points = read_points(fcurve)
+    inserted = split_inserted(points, record)
+    user = {name: array[~inserted] for name, array in points.items()}
+    frames = user["co"][:, 0].astype(np.float64)
+    values = user["co"][:, 1].astype(np.float64)
+    if len(frames) < 2:
+        raise AnimToolsError(f"{describe(fcurve)} has {len(frames)} key(s); TCB needs at least 2")
+    if parameters is None:
+        parameters = stored_parameters(record, frames)
+    rule = rule or (record.rule if record else 'time_adjusted')
+    end = end or (record.end if record else 'natural')
+    tolerance = tolerance or (record.tolerance if record else 1e-3)
+    is_tcb = parameters.is_tcb
+    settings = parameters.values
+    # Ease needs a TCB key at both ends of its segment.
+    both = np.concatenate([is_tcb[:-1] & is_tcb[1:], [False]])
+    ease_from = np.where(both, settings["ease_from"], 0.0)
+    ease_to = np.where(np.concatenate([[False], both[:-1]]), settings["ease_to"], 0.0)
+    try:
+        eased = tcb.eased_kochanek_bartels(frames, values, settings["tension"], settings["continuity"],
+                                           settings["bias"], ease_to, ease_from, rule=rule, end=end)
+        fit = tcb.fit_cubics(eased, tolerance)
+    except AnimToolsError as error:
+        raise AnimToolsError(f"{describe(fcurve)}: {error}") from None
+    left, right = splines.fcurve_handles(fit.spline)
+    knot_is_user = np.isin(fit.spline.knots, frames)
+    user_knot = np.flatnonzero(knot_is_user)
+    new_knot = np.flatnonzero(~knot_is_user)
+
+    user["handle_left"] = np.where(is_tcb[:, None], left[user_knot], user["handle_left"])
+    user["handle_right"] = np.where(is_tcb[:, None], right[user_knot], user["handle_right"])
+    for name in ("handle_left_type", "handle_right_type"):
+        user[name] = np.where(is_tcb, HANDLE_TYPES['FREE'], user[name])
+    user["interpolation"] = np.where(is_tcb, INTERPOLATIONS['BEZIER'], user["interpolation"])
+
+    count = len(new_knot)
+    added = {name: np.zeros((count, width) if width > 1 else count, dtype=dtype)
+             for name, (width, dtype) in KEY_FIELDS.items()}
+    added["co"] = np.stack([fit.spline.knots[new_knot], fit.spline.evaluate(fit.spline.knots[new_knot])], axis=1)
+    added["handle_left"], added["handle_right"] = left[new_knot], right[new_knot]
+    added["handle_left_type"][:] = added["handle_right_type"][:] = HANDLE_TYPES['FREE']
+    added["interpolation"][:] = INTERPOLATIONS['BEZIER']
+    added["type"][:] = KEY_TYPES['GENERATED']
+    order = np.argsort(np.concatenate([frames, fit.spline.knots[new_knot]]), kind="stable")
+    merged = {name: np.concatenate([user[name], added[name]])[order] for name in KEY_FIELDS}
+    return Plan(merged, frames, is_tcb, settings, fit.spline.knots[new_knot], fit.max_error)
+
+
+_solving = False
+
+
+@contextlib.contextmanager
+def _solving_now():
+    """While AnimTools writes keys and records, edits it causes must not trigger a re-solve."""
+    global _solving
+    previous, _solving = _solving, True
+    try:
+        yield
+    finally:
+        _solving = previous
+
+
+def apply(fcurve, record, result, rule=None, end=None, tolerance=None):
+    """Write a plan's keys and remember its settings in ``record``."""
+    with _solving_now():
+        write_points(fcurve, result.points)
+        if rule:
+            record.rule = rule
+        if end:
+            record.end = end
+        if tolerance:
+            record.tolerance = tolerance
+        record.keys.clear()
+        for index in np.flatnonzero(result.is_tcb):
+            key = record.keys.add()
+            key.frame = float(result.user_frames[index])
+            key.index = int(index)
+            for name in PARAMETERS:
+                setattr(key, name, float(result.values[name][index]))
+        record.inserted.clear()
+        for frame in result.inserted_frames:
+            record.inserted.add().frame = float(frame)
+        record.key_count = len(result.user_frames)
+        record.max_error = result.max_error
+        record.signature = signature(read_points(fcurve))
+
+
+def resolve(action, record):
+    """Solve one stored curve again from its record; returns the error bound or None."""
+    fcurve = compat.find_action_fcurve(action, record.slot, record.data_path, record.array_index)
+    if fcurve is None or _solving:
+        return None
+    result = plan(fcurve, record)
+    apply(fcurve, record, result)
+    return result.max_error
+
+
+def resolve_record_of(key_or_record):
+    """Solve the curve a record (or one of its keys) belongs to, after a UI edit."""
+    action = key_or_record.id_data
+    path = key_or_record.path_from_id()
+    record_path = path.split(".keys[")[0]
+    record = action.path_resolve(record_path)
+    try:
+        resolve(action, record)
+    except AnimToolsError as error:
+        print(f"AnimTools: {error}")
+
+
+def resolve_changed(actions):
+    """Solve again every stored curve whose keys changed since its last solve."""
+    if _solving:
+        return
+    for action in actions:
+        for record in getattr(action, "animtools_tcb", ()):
+            fcurve = compat.find_action_fcurve(action, record.slot, record.data_path, record.array_index)
+            if fcurve is None or signature(read_points(fcurve)) == record.signature:
+                continue
+            try:
+                resolve(action, record)
+            except AnimToolsError as error:
+                print(f"AnimTools: cannot re-solve {action.name}: {error}")
+
