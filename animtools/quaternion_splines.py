@@ -228,7 +228,8 @@ class QuaternionTCB:
     in ``(w, x, y, z)`` order, normalised on input (any non-zero multiple is
     the same rotation).  ``tension``, ``continuity``, ``bias`` are scalars or
     per-key arrays (n,) with values in ``[-1, 1]`` (``t``, ``c``, ``b`` of
-    Eq. B.88).
+    Eq. B.88; the tension of Eq. B.85, continuity of Eq. B.86 and bias of
+    Eq. B.87 combined).
 
     Shortest arcs: each key is first replaced by ``q`` or ``-q`` (Eq. B.58),
     whichever lies in the hemisphere of the previous (replaced) key, so every
@@ -250,19 +251,20 @@ class QuaternionTCB:
 
     End keys lack one chord:
 
-    * ``end='natural'`` (default): the missing neighbour is the mirror image
-      of the existing one, i.e. the missing chord (and interval) is taken
-      equal to the existing one, ``D_{-1} = D_0`` and ``D_{n-1} = D_{n-2}``,
-      and Eq. B.88 is applied as at any key.  This gives
-      ``T_out_0 = (1-t)(1+cb) D_0`` and ``T_in_{n-1} = (1-t)(1-cb) D_{n-2}``:
-      the single chord at default parameters, still shortened by tension.
-      Both rules agree at the ends (the mirrored interval makes the factor 1).
-    * ``end='closed'``: cyclic keys.  The last key must be the same rotation
-      as the first (within 1e-6 rad; its sign does not matter) and carry the
-      same tension, continuity and bias.  Neighbours wrap: key 0 uses
-      ``D_{n-2}`` and ``N_{n-2}`` as its incoming chord and interval, key
-      ``n-1`` uses ``D_0`` and ``N_0``, so start and end join like an
-      interior key.  Times outside the key range still clamp (no wrapping).
+    * ``end='natural'`` (default): the end tangent is the single chord,
+      ``T_out_0 = D_0`` and ``T_in_{n-1} = D_{n-2}`` (what Eq. B.88 gives at
+      default parameters if the missing neighbour mirrors the existing one).
+      Tension, continuity and bias need a neighbour on both sides, so the
+      two end keys ignore theirs, as in :mod:`animtools.tcb`.  (Its scalar
+      'natural' is different: a zero second derivative at the ends.)
+    * ``end='closed'``: cyclic keys, at least 3.  The last key must be the
+      same rotation as the first (within 1e-6 rad; its sign does not
+      matter) and is the first key again: it takes the first key's tension,
+      continuity and bias, its own are ignored (as in :mod:`animtools.tcb`).
+      Neighbours wrap: key 0 uses ``D_{n-2}`` and ``N_{n-2}`` as its
+      incoming chord and interval, key ``n-1`` uses ``D_0`` and ``N_0``, so
+      start and end join like an interior key.  Times outside the key range
+      still clamp (no wrapping).
 
     Segment ``i`` (``t_i <= t <= t_{i+1}``) is the spherical cubic Bezier
     curve of :attr:`control_points` ``[q_i, a_i, b_{i+1}, q_{i+1}]``, with
@@ -319,17 +321,18 @@ class QuaternionTCB:
         keys[1:] *= signs[:, None]
 
         if end == "closed":
+            if n < 3:
+                raise InvalidInputError(
+                    f"end='closed' needs at least 3 keys (the last repeating the first), got {n}")
             if Q.angle_between(keys[0], keys[-1]) > _CLOSED_ANGLE_TOLERANCE:
                 raise InvalidInputError(
                     "end='closed' needs the last key to be the same rotation as the first "
                     f"(they differ by {float(Q.angle_between(keys[0], keys[-1]))!r} rad)"
                 )
-            for array, name in zip(parameters, ("tension", "continuity", "bias")):
-                if array[-1] != array[0]:
-                    raise InvalidInputError(
-                        f"end='closed' needs the same {name} at the first and last key "
-                        f"(got {array[0]!r} and {array[-1]!r})"
-                    )
+            # The last key is the first one again: it takes the first key's
+            # parameters, as animtools.tcb does.
+            for array in parameters:
+                array[-1] = array[0]
 
         chords = _log_unit(Q.multiply(Q.conjugate(keys[:-1]), keys[1:]))  # (n-1, 3)
         if end == "natural":
@@ -347,8 +350,12 @@ class QuaternionTCB:
         right = (1 - t) * (1 + c) * (1 + b) / 2 * chord_in + (1 - t) * (1 - c) * (1 - b) / 2 * chord_out
         left = (1 - t) * (1 - c) * (1 + b) / 2 * chord_in + (1 - t) * (1 + c) * (1 - b) / 2 * chord_out
         if rule == "time_adjusted":
-            right = right * (2 * n_out / (n_in + n_out))[:, None]
+            right = right * (2 * n_in / (n_in + n_out))[:, None]
             left = left * (2 * n_in / (n_in + n_out))[:, None]
+        if end == "natural":
+            # Tension, continuity and bias shape the corner between two
+            # chords; an end key has no corner, so it keeps the bare chord.
+            right[0], left[-1] = chords[0], chords[-1]
         tangents_out = right[:-1]
         tangents_in = left[1:]
 
@@ -389,9 +396,9 @@ class QuaternionTCB:
     times = property(lambda self: self._times, doc="Key times (n,).")
     keys = property(lambda self: self._keys,
                     doc="Unit key quaternions (n, 4) after the shortest-arc sign chaining.")
-    tension = property(lambda self: self._tension, doc="Per-key tension (n,).")
-    continuity = property(lambda self: self._continuity, doc="Per-key continuity (n,).")
-    bias = property(lambda self: self._bias, doc="Per-key bias (n,).")
+    tension = property(lambda self: self._tension, doc="Per-key tension (n,) as used (closed: the last is the first's).")
+    continuity = property(lambda self: self._continuity, doc="Per-key continuity (n,) as used.")
+    bias = property(lambda self: self._bias, doc="Per-key bias (n,) as used.")
     rule = property(lambda self: self._rule, doc="'time_adjusted' or 'unadjusted'.")
     end = property(lambda self: self._end, doc="'natural' or 'closed'.")
     control_points = property(

@@ -22,18 +22,13 @@ END_ITEMS = [
 ]
 
 
-def _resolve_owner(self, context):
-    """Editing a key's values in the panel solves its curve again at once."""
-    from . import tcb_solve
-
-    tcb_solve.resolve_record_of(self)
-
-
 def _parameter(name, description, low, high):
     # Soft limits only: out-of-range values from scripts reach the core,
-    # which rejects them with a message instead of clamping silently.
-    return bpy.props.FloatProperty(name=name, description=description, default=0.0,
-                                   soft_min=low, soft_max=high, update=_resolve_owner)
+    # which rejects them with a message instead of clamping silently.  No
+    # update callback: the depsgraph handler notices the edit through the
+    # record's signature (and Python update callbacks on Action properties
+    # crash the 4.2 bpy module at exit).
+    return bpy.props.FloatProperty(name=name, description=description, default=0.0, soft_min=low, soft_max=high)
 
 
 class ANIMTOOLS_PG_tcb_key(bpy.types.PropertyGroup):
@@ -54,9 +49,9 @@ class ANIMTOOLS_PG_tcb_curve(bpy.types.PropertyGroup):
     slot: bpy.props.StringProperty(name="Slot", description="Identifier of the action slot ('' before 4.4)")
     data_path: bpy.props.StringProperty(name="Data Path")
     array_index: bpy.props.IntProperty(name="Index")
-    rule: bpy.props.EnumProperty(name="Rule", items=RULE_ITEMS, default='time_adjusted', update=_resolve_owner)
-    end: bpy.props.EnumProperty(name="Ends", items=END_ITEMS, default='natural', update=_resolve_owner)
-    tolerance: bpy.props.FloatProperty(name="Ease Tolerance", default=1e-3, min=1e-7, update=_resolve_owner,
+    rule: bpy.props.EnumProperty(name="Rule", items=RULE_ITEMS, default='time_adjusted')
+    end: bpy.props.EnumProperty(name="Ends", items=END_ITEMS, default='natural')
+    tolerance: bpy.props.FloatProperty(name="Ease Tolerance", default=1e-3, min=1e-7,
                                        description="Largest distance between the keys Blender plays and the exact eased curve")
     keys: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_tcb_key)
     inserted: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_frame)

@@ -35,15 +35,6 @@ def _target_curves(context, object_name):
     return curves, in_graph_editor
 
 
-def _owner_of(fcurve):
-    """The action holding ``fcurve`` and its slot identifier."""
-    action = fcurve.id_data
-    for slot, candidate in compat.action_curves(action):
-        if candidate == fcurve:
-            return action, slot
-    raise _common.OperatorInputError(f"{fcurve.data_path} is not part of an action")
-
-
 class ANIMTOOLS_OT_tcb_interpolate(bpy.types.Operator):
     """Interpolate keys with Kochanek-Bartels tension, continuity and bias, written as exact Bezier keys"""
 
@@ -76,7 +67,7 @@ class ANIMTOOLS_OT_tcb_interpolate(bpy.types.Operator):
         selected_only = self.scope == 'SELECTED' or (self.scope == 'AUTO' and in_graph_editor)
         plans = []
         for fcurve in curves:
-            action, slot = _owner_of(fcurve)
+            action, slot = tcb_solve.owner_of(fcurve)
             _common.check_editable(action)
             record = tcb_data.curve_record(action, slot, fcurve.data_path, fcurve.array_index)
             points = tcb_solve.read_points(fcurve)

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..animtools import splines, tcb
 from ..animtools.errors import AnimToolsError
-from . import compat
+from . import compat, tcb_data
 
 
 def _enum_values(name):
@@ -58,9 +58,13 @@ def write_points(fcurve, points):
     fcurve.update()
 
 
-def signature(points):
-    """A digest of the keys' frames and values, to notice edits."""
-    return hashlib.sha1(np.ascontiguousarray(points["co"], dtype=np.float32).tobytes()).hexdigest()
+def signature(points, record):
+    """A digest of the keys' frames and values and the record's settings, to notice edits."""
+    digest = hashlib.sha1(np.ascontiguousarray(points["co"], dtype=np.float32).tobytes())
+    settings = [record.rule, record.end, record.tolerance]
+    settings += [(key.index, *(getattr(key, name) for name in PARAMETERS)) for key in record.keys]
+    digest.update(repr(settings).encode())
+    return digest.hexdigest()
 
 
 class Parameters(NamedTuple):
@@ -77,6 +81,39 @@ class Plan(NamedTuple):
     values: dict
     inserted_frames: np.ndarray
     max_error: float
+
+
+def owner_of(fcurve):
+    """The action holding ``fcurve`` and the identifier of its slot."""
+    action = fcurve.id_data
+    for slot, candidate in compat.action_curves(action):
+        if candidate == fcurve:
+            return action, slot
+    raise AnimToolsError(f"{describe(fcurve)} is not part of an action")
+
+
+def record_for(fcurve):
+    """The stored TCB record of ``fcurve``, or None."""
+    action, slot = owner_of(fcurve)
+    return tcb_data.curve_record(action, slot, fcurve.data_path, fcurve.array_index)
+
+
+def active_key(fcurve, record, frame):
+    """The record's key for the selected key nearest ``frame`` (the panel's "active" key), or None."""
+    if record is None or not len(record.keys):
+        return None
+    points = read_points(fcurve)
+    own = ~split_inserted(points, record)
+    selected = points["select_control_point"][own]
+    frames = points["co"][own, 0]
+    if not selected.any():
+        return None
+    candidates = np.flatnonzero(selected)
+    nearest = candidates[np.argmin(np.abs(frames[candidates] - frame))]
+    for key in record.keys:
+        if key.index == nearest and abs(key.frame - frames[nearest]) <= _FRAME_MATCH:
+            return key
+    return None
 
 
 def describe(fcurve):
@@ -210,7 +247,7 @@ def apply(fcurve, record, result, rule=None, end=None, tolerance=None):
             record.inserted.add().frame = float(frame)
         record.key_count = len(result.user_frames)
         record.max_error = result.max_error
-        record.signature = signature(read_points(fcurve))
+        record.signature = signature(read_points(fcurve), record)
 
 
 def resolve(action, record):
@@ -223,18 +260,6 @@ def resolve(action, record):
     return result.max_error
 
 
-def resolve_record_of(key_or_record):
-    """Solve the curve a record (or one of its keys) belongs to, after a UI edit."""
-    action = key_or_record.id_data
-    path = key_or_record.path_from_id()
-    record_path = path.split(".keys[")[0]
-    record = action.path_resolve(record_path)
-    try:
-        resolve(action, record)
-    except AnimToolsError as error:
-        print(f"AnimTools: {error}")
-
-
 def resolve_changed(actions):
     """Solve again every stored curve whose keys changed since its last solve."""
     if _solving:
@@ -242,7 +267,7 @@ def resolve_changed(actions):
     for action in actions:
         for record in getattr(action, "animtools_tcb", ()):
             fcurve = compat.find_action_fcurve(action, record.slot, record.data_path, record.array_index)
-            if fcurve is None or signature(read_points(fcurve)) == record.signature:
+            if fcurve is None or signature(read_points(fcurve), record) == record.signature:
                 continue
             try:
                 resolve(action, record)

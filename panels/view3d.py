@@ -42,5 +42,16 @@ class ANIMTOOLS_PT_view3d_transforms(SidebarTab, bpy.types.Panel):
         draw_tool(self.layout, context, "animtools.bake_slerp", "B.3.4")
 
 
-classes = (ANIMTOOLS_PT_view3d, ANIMTOOLS_PT_view3d_transforms)
+class ANIMTOOLS_PT_view3d_curves(SidebarTab, bpy.types.Panel):
+    bl_label = "Curves"
+    bl_idname = "ANIMTOOLS_PT_view3d_curves"
+    bl_space_type = 'VIEW_3D'
+    bl_parent_id = "ANIMTOOLS_PT_view3d"
+
+    def draw(self, context):
+        draw_tool(self.layout, context, "animtools.tcb_interpolate", "Eq. B.88")
+        self.layout.operator("animtools.tcb_refresh")
+
+
+classes = (ANIMTOOLS_PT_view3d, ANIMTOOLS_PT_view3d_transforms, ANIMTOOLS_PT_view3d_curves)
 register, unregister = bpy.utils.register_classes_factory(classes)

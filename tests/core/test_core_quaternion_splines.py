@@ -93,7 +93,12 @@ def scalar_tangents(times, p, tension, continuity, bias, rule, end):
             d_next, n_next = p[-1] - p[-2], times[-1] - times[-2]
         else:
             d_next, n_next = p[1] - p[0], times[1] - times[0]
-        t, c, b = tension[i], continuity[i], bias[i]
+        # A closed loop's last key is its first; an open curve's end keys
+        # keep the bare chord (their parameters are ignored).
+        k = 0 if (end == "closed" and i == n - 1) else i
+        t, c, b = tension[k], continuity[k], bias[k]
+        if end == "natural" and i in (0, n - 1):
+            t = c = b = 0.0
         right = (1 - t) * (1 + c) * (1 + b) / 2 * d_prev + (1 - t) * (1 - c) * (1 - b) / 2 * d_next
         left = (1 - t) * (1 - c) * (1 + b) / 2 * d_prev + (1 - t) * (1 + c) * (1 - b) / 2 * d_next
         if rule == "time_adjusted":
@@ -123,12 +128,8 @@ unit_axes = arrays(np.float64, 3, elements=st.floats(-1.0, 1.0)).filter(lambda a
 parameter = st.floats(-1.0, 1.0)
 
 
-def draw_parameters(data, n, closed=False):
-    values = [np.array(data.draw(st.lists(parameter, min_size=n, max_size=n))) for _ in range(3)]
-    if closed:
-        for v in values:
-            v[-1] = v[0]
-    return values
+def draw_parameters(data, n):
+    return [np.array(data.draw(st.lists(parameter, min_size=n, max_size=n))) for _ in range(3)]
 
 
 # --- log and exp ----------------------------------------------------------------
@@ -207,8 +208,6 @@ def test_curve_passes_through_every_key_and_is_unit(end):
     times = random_times(n, 12)
     rng = np.random.default_rng(13)
     tension, continuity, bias = (rng.uniform(-0.9, 0.9, n) for _ in range(3))
-    if end == "closed":
-        tension[-1], continuity[-1], bias[-1] = tension[0], continuity[0], bias[0]
     spline = QuaternionTCB(times, keys, tension, continuity, bias, end=end)
     unit_keys = keys / np.linalg.norm(keys, axis=-1, keepdims=True)
     at_keys = spline.evaluate(times)
@@ -239,14 +238,17 @@ def test_times_outside_the_keys_clamp_and_shapes_follow_t():
 
 
 def test_tension_one_is_slerp_with_smoothstep_timing():
-    # Zero tangents put a_i = q_i and b_{i+1} = q_{i+1}: all four control
-    # points lie on one great arc, so the curve is slerp at 3u^2 - 2u^3.
-    keys = random_keys(5, 31, step=2.8)
+    # Zero tangents at both interior keys of a segment put a_i = q_i and
+    # b_{i+1} = q_{i+1}: all four control points lie on one great arc, so the
+    # curve is slerp at 3u^2 - 2u^3.  (End keys keep their chords.)
+    keys = random_keys(6, 31, step=2.8)
     keys[2] *= -1.0  # the short arc must still be taken
-    times = random_times(5, 32)
+    times = random_times(6, 32)
     spline = QuaternionTCB(times, keys, tension=1.0)
-    query = np.linspace(times[0], times[-1], 301)
-    i = np.clip(np.searchsorted(times, query, side="right") - 1, 0, 3)
+    np.testing.assert_array_equal(spline.tangents_out[1:], 0.0)
+    np.testing.assert_array_equal(spline.tangents_in[:-1], 0.0)
+    query = np.linspace(times[1], times[4], 301)
+    i = np.clip(np.searchsorted(times, query, side="right") - 1, 1, 3)
     u = (query - times[i]) / (times[i + 1] - times[i])
     expected = Q.slerp(keys[i], keys[i + 1], 3 * u**2 - 2 * u**3)
     assert rotation_error(spline.evaluate(query), expected) < 1e-14
@@ -281,7 +283,7 @@ def test_one_axis_closed_keys_follow_scalar_kochanek_bartels(data):
     increments = np.array(data.draw(st.lists(st.floats(-0.4, 0.4), min_size=n - 1, max_size=n - 1)))
     increments -= increments.mean()  # back to the first angle: a closed loop
     theta = data.draw(st.floats(-3.0, 3.0)) + np.concatenate(([0.0], np.cumsum(increments)))
-    tension, continuity, bias = draw_parameters(data, n, closed=True)
+    tension, continuity, bias = draw_parameters(data, n)
     rule = data.draw(st.sampled_from(["time_adjusted", "unadjusted"]))
     spline = QuaternionTCB(times, about_axis(axis, theta), tension, continuity, bias, rule=rule, end="closed")
     query = np.linspace(times[0], times[-1], 97)
@@ -296,7 +298,6 @@ def test_one_axis_full_turn_closed_loop_crosses_to_the_other_sheet():
     times = np.array([0.0, 0.5, 1.5, 2.0, 3.5, 4.0, 4.2, 5.0, 6.0])
     rng = np.random.default_rng(41)
     tension, continuity, bias = (rng.uniform(-0.8, 0.8, 9) for _ in range(3))
-    tension[-1], continuity[-1], bias[-1] = tension[0], continuity[0], bias[0]
     spline = QuaternionTCB(times, about_axis([0, 0, 1], theta), tension, continuity, bias, end="closed")
     np.testing.assert_allclose(spline.keys[-1], -spline.keys[0], atol=1e-15)
     query = np.linspace(0.0, 6.0, 301)
@@ -304,13 +305,19 @@ def test_one_axis_full_turn_closed_loop_crosses_to_the_other_sheet():
     assert rotation_error(spline.evaluate(query), about_axis([0, 0, 1], angles)) < 1e-10
 
 
-def test_natural_end_tangents_are_the_mirrored_chord_formula():
+@pytest.mark.parametrize("rule", ["time_adjusted", "unadjusted"])
+def test_natural_end_tangents_are_the_bare_chords(rule):
     keys, times = random_keys(4, 51), random_times(4, 52)
-    tension, continuity, bias = np.array([0.3, 0, 0, -0.4]), np.array([0.5, 0, 0, 0.7]), np.array([-0.6, 0, 0, 0.2])
-    spline = QuaternionTCB(times, keys, tension, continuity, bias)
-    d_first, d_last = chord(keys[0], keys[1]), chord(keys[2], keys[3])
-    np.testing.assert_allclose(spline.tangents_out[0], (1 - 0.3) * (1 + 0.5 * -0.6) * d_first, atol=1e-14)
-    np.testing.assert_allclose(spline.tangents_in[-1], (1 + 0.4) * (1 - 0.7 * 0.2) * d_last, atol=1e-14)
+    tension, continuity, bias = np.array([0.3, 0.2, 0, -0.4]), np.array([0.5, 0, 0.1, 0.7]), np.array([-0.6, 0, 0, 0.2])
+    spline = QuaternionTCB(times, keys, tension, continuity, bias, rule=rule)
+    np.testing.assert_allclose(spline.tangents_out[0], chord(keys[0], keys[1]), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(spline.tangents_in[-1], chord(keys[2], keys[3]), rtol=0, atol=1e-14)
+    # The end keys' own parameters change nothing; an interior key's do.
+    query = np.linspace(times[0], times[-1], 101)
+    same = QuaternionTCB(times, keys, [0, 0.2, 0, 0], [0, 0, 0.1, 0], [0, 0, 0, 0], rule=rule)
+    np.testing.assert_array_equal(same.evaluate(query), spline.evaluate(query))
+    other = QuaternionTCB(times, keys, [0, 0.7, 0, 0], [0, 0, 0.1, 0], [0, 0, 0, 0], rule=rule)
+    assert rotation_error(other.evaluate(query), spline.evaluate(query)) > 1e-3
 
 
 # --- Catmull-Rom special case, built independently with scipy ---------------------
@@ -397,7 +404,8 @@ def test_angular_velocity_at_keys_is_twice_the_tangent_over_the_interval():
 def test_zero_tangents_give_zero_angular_velocity_at_the_keys():
     keys, times = random_keys(4, 85), random_times(4, 86)
     spline = QuaternionTCB(times, keys, tension=1.0)
-    np.testing.assert_allclose(spline.angular_velocity(times), np.zeros((4, 3)), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(spline.angular_velocity(times[1:3]), np.zeros((2, 3)), rtol=0, atol=1e-15)
+    assert np.linalg.norm(spline.angular_velocity(times[0])) > 0.05  # an end key keeps its chord
     middle = (times[1] + times[2]) / 2
     # Smoothstep slerp: peak speed 1.5 angle / interval at the middle.
     expected = 1.5 * Q.angle_between(keys[1], keys[2]) / (times[2] - times[1])
@@ -495,9 +503,9 @@ def test_closed_curve_joins_with_matching_rotation_and_angular_velocity(seed):
     keys, times = closed_keys(n, 700 + seed), random_times(n, 800 + seed)
     rng = np.random.default_rng(900 + seed)
     tension, continuity, bias = (rng.uniform(-0.8, 0.8, n) for _ in range(3))
-    continuity[0] = continuity[-1] = 0.0
-    tension[-1], bias[-1] = tension[0], bias[0]
+    continuity[0] = 0.0  # the last key's is ignored: it is the first key again
     spline = QuaternionTCB(times, keys, tension, continuity, bias, end="closed")
+    np.testing.assert_array_equal(spline.continuity[[0, -1]], [0.0, 0.0])
     assert rotation_error(spline.evaluate(times[0]), spline.evaluate(times[-1])) < 1e-15
     start, end = spline.angular_velocity([times[0], times[-1]])
     assert np.linalg.norm(start) > 1e-2
@@ -512,8 +520,9 @@ def test_closed_curve_is_one_period_of_the_periodically_extended_keys(seed):
     keys, times = closed_keys(n, 1000 + seed), random_times(n, 1100 + seed)
     rng = np.random.default_rng(1200 + seed)
     tension, continuity, bias = (rng.uniform(-1, 1, n) for _ in range(3))
-    tension[-1], continuity[-1], bias[-1] = tension[0], continuity[0], bias[0]
     closed = QuaternionTCB(times, keys, tension, continuity, bias, end="closed")
+    for a in (tension, continuity, bias):
+        a[-1] = a[0]  # what the closed curve uses for its last key
     period = times[-1] - times[0]
     tiled = lambda a: np.concatenate((a[:-1], a[:-1], a))  # noqa: E731
     extended = QuaternionTCB(
@@ -571,8 +580,8 @@ TIMES3 = [0.0, 1.0, 2.0]
     (dict(rule="cardinal"), InvalidInputError, "rule must be one of"),
     (dict(end="clamped"), InvalidInputError, "end must be one of"),
     (dict(end="closed"), InvalidInputError, "same rotation as the first"),
-    (dict(end="closed", quaternions=np.vstack((KEYS3[:2], KEYS3[:1])), tension=[0.1, 0.0, 0.2]),
-     InvalidInputError, "same tension at the first and last key"),
+    (dict(end="closed", times=[0.0, 1.0], quaternions=np.vstack((KEYS3[:1], -KEYS3[:1]))),
+     InvalidInputError, "closed' needs at least 3 keys"),
 ])
 def test_bad_input_raises(kwargs, error, match):
     arguments = dict(times=TIMES3, quaternions=KEYS3)

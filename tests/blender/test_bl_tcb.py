@@ -1,0 +1,166 @@
+"""TCB F-curves in Blender: Blender's own evaluation must be the core's curve."""
+
+import importlib
+
+import bpy
+import numpy as np
+import pytest
+
+FRAMES = np.array([1.0, 10.0, 14.0, 30.0, 41.0])
+VALUES = np.array([[0.0, 3.0, -1.0, 2.0, 0.5], [1.0, 1.5, 4.0, 0.0, -2.0], [5.0, 4.0, 4.5, 6.0, 5.0]])
+
+
+@pytest.fixture
+def modules(addon_package):
+    return {name: importlib.import_module(f"{addon_package}.operators.{name}")
+            for name in ("compat", "keyframes", "tcb_solve")}
+
+
+@pytest.fixture
+def animated(modules, make_empty):
+    """An empty with three location curves keyed at uneven frames."""
+    ob = make_empty("Mover")
+    bpy.context.view_layer.objects.active = ob
+    for index in range(3):
+        fcurve = modules["compat"].ensure_fcurve(ob, "location", index)
+        modules["keyframes"].write_keys(fcurve, FRAMES, VALUES[index], interpolation='BEZIER')
+    return ob
+
+
+def curve(modules, ob, index=0):
+    return modules["compat"].find_fcurve(ob, "location", index)
+
+
+def blender_samples(fcurve, frames):
+    return np.array([fcurve.evaluate(frame) for frame in frames])
+
+
+SAMPLES = np.linspace(FRAMES[0], FRAMES[-1], 801)
+
+
+def test_blender_plays_the_exact_kochanek_bartels_curve(core, modules, animated):
+    result = bpy.ops.animtools.tcb_interpolate(object="Mover", tension=0.3, continuity=-0.2, bias=0.4)
+    assert result == {'FINISHED'}
+    for index in range(3):
+        # End keys take no TCB of their own (one neighbour only).
+        parameters = [np.array([0, p, p, p, 0]) for p in (0.3, -0.2, 0.4)]
+        expected = core.tcb.kochanek_bartels(FRAMES, VALUES[index], *parameters)
+        error = np.abs(blender_samples(curve(modules, animated, index), SAMPLES) - expected.evaluate(SAMPLES))
+        assert error.max() < 1e-5  # float32 storage of keys and handles
+    fcurve = curve(modules, animated)
+    assert {key.handle_left_type for key in fcurve.keyframe_points} == {'FREE'}
+    assert {key.interpolation for key in fcurve.keyframe_points} == {'BEZIER'}
+
+
+def test_unselected_keys_keep_their_handles(core, modules, animated):
+    fcurve = curve(modules, animated)
+    before = modules["tcb_solve"].read_points(fcurve)
+    for key, chosen in zip(fcurve.keyframe_points, (False, True, True, False, False)):
+        key.select_control_point = chosen
+    bpy.ops.animtools.tcb_interpolate(object="Mover", scope='SELECTED', tension=0.5)
+    after = modules["tcb_solve"].read_points(fcurve)
+    for index in (0, 3, 4):
+        np.testing.assert_array_equal(after["handle_left"][index], before["handle_left"][index])
+        np.testing.assert_array_equal(after["handle_right"][index], before["handle_right"][index])
+        assert after["handle_left_type"][index] == before["handle_left_type"][index]
+    record = modules["tcb_solve"].record_for(fcurve)
+    assert [key.index for key in record.keys] == [1, 2]
+    assert record.keys[0].tension == pytest.approx(0.5)
+
+
+def test_ease_is_within_its_reported_bound_and_reapplying_does_not_pile_up_keys(core, modules, animated):
+    bpy.ops.animtools.tcb_interpolate(object="Mover", ease_to=0.5, ease_from=0.3, tolerance=1e-3)
+    fcurve = curve(modules, animated)
+    record = modules["tcb_solve"].record_for(fcurve)
+    count = len(fcurve.keyframe_points)
+    assert count > len(FRAMES) and len(record.inserted) == count - len(FRAMES)
+    assert {key.type for key in fcurve.keyframe_points if key.co[0] not in FRAMES} == {'GENERATED'}
+    eased = core.tcb.eased_kochanek_bartels(FRAMES, VALUES[0], ease_to=[0, .5, .5, .5, .5],
+                                            ease_from=[.3, .3, .3, .3, 0])
+    error = np.abs(blender_samples(fcurve, SAMPLES) - eased.evaluate(SAMPLES)).max()
+    assert record.max_error <= 1e-3
+    assert error <= 1e-3 + 1e-5
+    bpy.ops.animtools.tcb_interpolate(object="Mover", ease_to=0.5, ease_from=0.3, tolerance=1e-3)
+    assert len(fcurve.keyframe_points) == count
+
+
+def test_moving_a_key_solves_the_curve_again(core, modules, animated):
+    bpy.ops.animtools.tcb_interpolate(object="Mover", bias=0.2)
+    fcurve = curve(modules, animated)
+    key = fcurve.keyframe_points[2]
+    key.co = (16.0, 5.0)
+    bpy.context.view_layer.update()  # the depsgraph handler notices the edit
+    frames = FRAMES.copy()
+    values = VALUES[0].copy()
+    frames[2], values[2] = 16.0, 5.0
+    expected = core.tcb.kochanek_bartels(frames, values, 0.0, 0.0, [0, .2, .2, .2, 0])
+    error = np.abs(blender_samples(fcurve, SAMPLES) - expected.evaluate(SAMPLES)).max()
+    assert error < 1e-5
+
+
+def test_editing_a_stored_key_updates_the_curve(core, modules, animated):
+    bpy.ops.animtools.tcb_interpolate(object="Mover")
+    fcurve = curve(modules, animated)
+    record = modules["tcb_solve"].record_for(fcurve)
+    # What the panel's slider does: the UI tags the action for the depsgraph
+    # (a plain Python assignment does not, hence the explicit tag).
+    record.keys[2].tension = 0.9
+    animated.animation_data.action.update_tag()
+    bpy.context.view_layer.update()
+    tension = np.array([0, 0, 0.9, 0, 0])
+    expected = core.tcb.kochanek_bartels(FRAMES, VALUES[0], tension)
+    assert np.abs(blender_samples(fcurve, SAMPLES) - expected.evaluate(SAMPLES)).max() < 1e-5
+
+
+def test_settings_persist_in_the_blend_file_and_refresh_reproduces_the_keys(modules, animated, tmp_path):
+    bpy.ops.animtools.tcb_interpolate(object="Mover", tension=-0.4, ease_from=0.2)
+    before = modules["tcb_solve"].read_points(curve(modules, animated))
+    path = tmp_path / "tcb.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    ob = bpy.data.objects["Mover"]
+    record = modules["tcb_solve"].record_for(curve(modules, ob))
+    assert record.keys[1].tension == pytest.approx(-0.4)
+    assert record.keys[1].ease_from == pytest.approx(0.2)
+    assert bpy.ops.animtools.tcb_refresh() == {'FINISHED'}
+    after = modules["tcb_solve"].read_points(curve(modules, ob))
+    np.testing.assert_allclose(after["co"], before["co"], atol=1e-5)
+    np.testing.assert_allclose(after["handle_right"], before["handle_right"], atol=1e-5)
+
+
+def keys_of(modules, ob):
+    return [modules["tcb_solve"].read_points(curve(modules, ob, i))["co"].copy() for i in range(3)]
+
+
+@pytest.mark.parametrize("options, message", [
+    (dict(tension=1.5), r"tension must lie in \[-1, 1\], got 1.5"),
+    (dict(bias=-3.0), "bias must lie"),
+    (dict(ease_to=2.0), "ease_to must lie"),
+    (dict(object="Nobody"), "No object named 'Nobody'"),
+])
+def test_bad_options_report_and_change_nothing(modules, animated, options, message):
+    before = keys_of(modules, animated)
+    with pytest.raises(RuntimeError, match=message):
+        bpy.ops.animtools.tcb_interpolate(**{"object": "Mover", **options})
+    for old, new in zip(before, keys_of(modules, animated)):
+        np.testing.assert_array_equal(old, new)
+    assert not len(animated.animation_data.action.animtools_tcb)
+
+
+def test_curve_with_one_key_or_non_finite_values_is_refused(modules, animated):
+    lonely = modules["compat"].ensure_fcurve(animated, "scale", 0)
+    modules["keyframes"].write_keys(lonely, [1.0], [1.0])
+    before = keys_of(modules, animated)
+    with pytest.raises(RuntimeError, match=r"scale\[0\] has 1 key\(s\); TCB needs at least 2"):
+        bpy.ops.animtools.tcb_interpolate(object="Mover")
+    for old, new in zip(before, keys_of(modules, animated)):
+        np.testing.assert_array_equal(old, new)
+    modules["keyframes"].write_keys(lonely, [1.0, 5.0], [1.0, np.nan])
+    with pytest.raises(RuntimeError, match="not finite"):
+        bpy.ops.animtools.tcb_interpolate(object="Mover")
+
+
+def test_object_without_animation_is_refused(make_empty):
+    make_empty("Still")
+    with pytest.raises(RuntimeError, match="has no animation"):
+        bpy.ops.animtools.tcb_interpolate(object="Still")
