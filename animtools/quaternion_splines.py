@@ -339,7 +339,7 @@ class QuaternionTCB:
             before, after = chords[:1], chords[-1:]
             interval_before, interval_after = intervals[:1], intervals[-1:]
         else:
-            before, after = chords[-1:], chords[:1]
+            before, after = chords[:1], chords[-1:]
             interval_before, interval_after = intervals[-1:], intervals[:1]
         chord_in = np.concatenate((before, chords))      # D_{i-1} at key i
         chord_out = np.concatenate((chords, after))      # D_i at key i
@@ -350,7 +350,7 @@ class QuaternionTCB:
         right = (1 - t) * (1 + c) * (1 + b) / 2 * chord_in + (1 - t) * (1 - c) * (1 - b) / 2 * chord_out
         left = (1 - t) * (1 - c) * (1 + b) / 2 * chord_in + (1 - t) * (1 + c) * (1 - b) / 2 * chord_out
         if rule == "time_adjusted":
-            right = right * (2 * n_in / (n_in + n_out))[:, None]
+            right = right * (2 * n_out / (n_in + n_out))[:, None]
             left = left * (2 * n_in / (n_in + n_out))[:, None]
         if end == "natural":
             # Tension, continuity and bias shape the corner between two

@@ -20,7 +20,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from animtools import geometry, linalg, quaternions  # noqa: E402
+from animtools import geometry, linalg, quaternions, tcb  # noqa: E402
 
 CASES = {}
 
@@ -150,6 +150,116 @@ def bench_closest_points(scale):
     return ours, theirs, largest_difference
 
 
+def extension_module(name):
+    """A module of the enabled extension (bpy module only), or None without bpy."""
+    import importlib
+
+    if mathutils_or_none() is None:
+        return None
+    import blender_session
+
+    return importlib.import_module(f"{blender_session.enable_extension()}.{name}")
+
+
+def tcb_keys(count, seed):
+    rng = np.random.default_rng(seed)
+    times = np.arange(count, dtype=np.float64) * 4.0
+    values = np.cumsum(rng.normal(size=count))
+    parameters = rng.uniform(-1, 1, (3, count))
+    parameters[:, [0, -1]] = 0.0  # end keys take no TCB in either library
+    return times, values, parameters
+
+
+@case("TCB curve, 1000 keys, 1M samples", "splines 0.3.3 KochanekBartels")
+def bench_tcb_evaluation(scale):
+    try:
+        import splines as splines_package
+    except ImportError:
+        return None
+    times, values, parameters = tcb_keys(1000, 8)
+    samples = np.linspace(times[0], times[-1], int(1_000_000 * scale))
+
+    def ours():
+        return tcb.kochanek_bartels(times, values, *parameters).evaluate(samples)
+
+    def theirs():
+        curve = splines_package.KochanekBartels(values, times, tcb=parameters.T[1:-1], endconditions="natural")
+        return curve.evaluate(samples)
+
+    return ours, theirs, largest_difference
+
+
+def fresh_fcurve(name):
+    import bpy
+
+    ob = bpy.data.objects.new(name, None)
+    bpy.context.scene.collection.objects.link(ob)
+    compat = extension_module("operators.compat")
+    return ob, compat.ensure_fcurve(ob, "location", 0)
+
+
+def bulk_key_writer(count):
+    keyframes = extension_module("operators.keyframes")
+    frames = np.arange(count, dtype=np.float64)
+    values = np.sin(frames * 0.01)
+
+    def write():
+        _, fcurve = fresh_fcurve("Bulk keys")
+        keyframes.write_keys(fcurve, frames, values)
+        return np.array([len(fcurve.keyframe_points)])
+
+    return write, values
+
+
+@case("write 10k keys to an F-curve", "keyframe_insert loop")
+def bench_key_writing(scale):
+    if extension_module("operators.keyframes") is None:
+        return None
+    count = int(10_000 * scale)
+    ours, values = bulk_key_writer(count)
+
+    def theirs():
+        ob, fcurve = fresh_fcurve("Inserted keys")
+        for frame in range(count):
+            ob.location[0] = values[frame]
+            ob.keyframe_insert("location", index=0, frame=frame)
+        return np.array([len(fcurve.keyframe_points)])
+
+    return ours, theirs, largest_difference
+
+
+@case("write 100k keys to an F-curve", "target 0.1 s")
+def bench_key_writing_target(scale):
+    if extension_module("operators.keyframes") is None:
+        return None
+    ours, _ = bulk_key_writer(int(100_000 * scale))
+    return ours, 0.1, None
+
+
+@case("Blender plays our TCB F-curve", "core float64 curve (accuracy only)")
+def bench_blender_evaluation(scale):
+    keyframes = extension_module("operators.keyframes")
+    if keyframes is None:
+        return None
+    times, values, parameters = tcb_keys(200, 9)
+    samples = np.linspace(times[0], times[-1], int(20_000 * scale))
+    exact = tcb.kochanek_bartels(times, values, *parameters)
+    import bpy
+
+    def ours():
+        ob, fcurve = fresh_fcurve("TCB check")
+        keyframes.write_keys(fcurve, times, values, interpolation='BEZIER')
+        bpy.context.view_layer.objects.active = ob
+        bpy.ops.animtools.tcb_interpolate(object=ob.name, tension=0.0)
+        record = ob.animation_data.action.animtools_tcb[0]
+        for key, t, c, b in zip(record.keys, *parameters):
+            key.tension, key.continuity, key.bias = t, c, b
+        bpy.ops.animtools.tcb_refresh()
+        return np.array([fcurve.evaluate(x) for x in samples])
+
+    return ours, (lambda: exact.evaluate(samples)), largest_difference
+
+
 def best_time(function, repeat):
     result, best = None, float("inf")
     for _ in range(repeat):
@@ -169,18 +279,23 @@ def main():
     if unknown:
         parser.error(f"unknown case(s) {unknown}; choose from {list(CASES)}")
 
-    print(f"{'case':34} {'ours s':>9} {'anchor s':>9} {'ratio':>7}  {'max diff':>9}  anchor")
+    print(f"{'case':40} {'ours s':>9} {'anchor s':>9} {'ratio':>7}  {'max diff':>9}  anchor")
     for name in options.cases or CASES:
         anchor, setup = CASES[name]
         prepared = setup(options.scale)
         if prepared is None:
-            print(f"{name:34} skipped: {anchor} is not available here")
+            print(f"{name:40} skipped: {anchor} is not available here")
             continue
         ours, theirs, compare = prepared
         our_time, our_result = best_time(ours, options.repeat)
-        their_time, their_result = best_time(theirs, 1 if "loop" in anchor else options.repeat)
-        print(f"{name:34} {our_time:9.4f} {their_time:9.4f} {their_time / our_time:7.2f}  "
-              f"{compare(our_result, their_result):9.2e}  {anchor}", flush=True)
+        if isinstance(theirs, float):
+            # A target time rather than a competitor: the ratio says how far inside it we are.
+            their_time, difference = theirs, "-"
+        else:
+            their_time, their_result = best_time(theirs, 1 if "loop" in anchor else options.repeat)
+            difference = f"{compare(our_result, their_result):9.2e}"
+        ratio = "-" if "accuracy only" in anchor else f"{their_time / our_time:7.2f}"
+        print(f"{name:40} {our_time:9.4f} {their_time:9.4f} {ratio:>7}  {difference:>9}  {anchor}", flush=True)
 
 
 if __name__ == "__main__":
