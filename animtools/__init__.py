@@ -5,7 +5,7 @@ with numpy (inside Blender it is ``bl_ext.<repo>.animtools.animtools``).
 Arrays are float64 and every function broadcasts over leading dimensions.
 """
 
-from . import arclength, easing, errors, geometry, linalg, quaternions, splines, tcb, transforms
+from . import arclength, easing, errors, geometry, linalg, paths, quaternions, splines, tcb, transforms
 from .errors import (
     AnimToolsError,
     DegenerateGeometryError,
@@ -23,6 +23,7 @@ __all__ = [
     "errors",
     "geometry",
     "linalg",
+    "paths",
     "quaternions",
     "splines",
     "tcb",

@@ -6,6 +6,7 @@ import functools
 import bpy
 import numpy as np
 
+from ..animtools import transforms
 from ..animtools.errors import AnimToolsError
 
 #: The extension's own package, e.g. ``bl_ext.user_default.animtools``.
@@ -70,6 +71,11 @@ def named_or_selected_objects(context, names, count, what):
 def world_matrix(ob):
     """``ob.matrix_world`` as a float64 (4, 4) array."""
     return np.array(ob.matrix_world, dtype=np.float64)
+
+
+def transform_points(ob, local):
+    """Local coordinates (n, 3) of ``ob`` in world space, by its 4x4 matrix."""
+    return transforms.transform_points(world_matrix(ob), local)
 
 
 def ensure_collection(context, name):

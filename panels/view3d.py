@@ -51,6 +51,7 @@ class ANIMTOOLS_PT_view3d_curves(SidebarTab, bpy.types.Panel):
     def draw(self, context):
         draw_tool(self.layout, context, "animtools.tcb_interpolate", "Eq. B.88")
         self.layout.operator("animtools.tcb_refresh")
+        draw_tool(self.layout, context, "animtools.spline_path", "B.5")
 
 
 classes = (ANIMTOOLS_PT_view3d, ANIMTOOLS_PT_view3d_transforms, ANIMTOOLS_PT_view3d_curves)

@@ -11,7 +11,7 @@ import pytest
 import blender_session
 
 CHECKOUT = Path(__file__).resolve().parents[2]
-OPERATORS = ("closest_points", "bake_slerp")
+OPERATORS = ("closest_points", "bake_slerp", "tcb_interpolate", "tcb_refresh", "spline_path")
 
 
 def test_operators_are_registered_under_animtools():
@@ -23,6 +23,8 @@ def test_operators_are_registered_under_animtools():
 @pytest.mark.parametrize("panel, space", [
     ("ANIMTOOLS_PT_view3d", "VIEW_3D"),
     ("ANIMTOOLS_PT_view3d_transforms", "VIEW_3D"),
+    ("ANIMTOOLS_PT_view3d_curves", "VIEW_3D"),
+    ("ANIMTOOLS_PT_graph_editor_tcb", "GRAPH_EDITOR"),
     ("ANIMTOOLS_PT_graph_editor", "GRAPH_EDITOR"),
 ])
 def test_sidebar_tabs_are_called_animtools(panel, space):

@@ -106,7 +106,7 @@ class TestBakeSlerp:
         assert bpy.data.objects["Source"].animation_data is None
 
 
-@pytest.mark.parametrize("operator", ["closest_points", "bake_slerp"])
+@pytest.mark.parametrize("operator", ["closest_points", "bake_slerp", "spline_path"])
 def test_operators_refuse_to_run_outside_object_mode(operator):
     mesh = bpy.data.objects.new("Mesh", bpy.data.meshes.new("Mesh"))
     bpy.context.scene.collection.objects.link(mesh)
