@@ -5,7 +5,8 @@ with numpy (inside Blender it is ``bl_ext.<repo>.animtools.animtools``).
 Arrays are float64 and every function broadcasts over leading dimensions.
 """
 
-from . import arclength, easing, errors, geometry, linalg, paths, quaternions, splines, tcb, transforms
+from . import (arclength, easing, errors, geometry, linalg, paths, quaternion_splines, quaternions, splines, tcb,
+               transforms)
 from .errors import (
     AnimToolsError,
     DegenerateGeometryError,
@@ -24,6 +25,7 @@ __all__ = [
     "geometry",
     "linalg",
     "paths",
+    "quaternion_splines",
     "quaternions",
     "splines",
     "tcb",

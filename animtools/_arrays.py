@@ -61,10 +61,16 @@ def vector_norm(v):
 
 
 def unit_vectors(v, what):
-    """``v`` divided by its length along the last axis; zero vectors raise."""
-    lengths = vector_norm(v)
-    require_nonzero(lengths, what)
-    return v / lengths[..., None]
+    """``v`` divided by its length along the last axis; zero vectors raise.
+
+    The vector is scaled by its largest component before the division, so
+    the direction of a subnormal vector (whose length itself would round
+    badly) is still exact to float64 precision.
+    """
+    scale = np.max(np.abs(v), axis=-1, keepdims=True)
+    require_nonzero(scale[..., 0], what)
+    scaled = v / scale
+    return scaled / np.sqrt(np.sum(scaled * scaled, axis=-1, keepdims=True))
 
 
 def row_blocks(count, numbers_per_row=16):
@@ -87,4 +93,28 @@ def in_unit_interval(value, name):
             f"{name} must lie in [0, 1]; {np.count_nonzero(outside)} value(s) do not"
             f" (first at index {first_index(outside)})"
         )
+    return array
+
+
+def cross3(a, b):
+    """Cross product of 3-vectors along the last axis (Eq. B.25).
+
+    Written out because np.cross's axis bookkeeping makes it about twice
+    as slow, on single vectors and on large batches alike.
+    """
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack((ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx), axis=-1)
+
+
+def per_key(value, count, name, low, high):
+    """One number or one per key, as a float64 array (count,) within [low, high]."""
+    array = as_float_array(value, name)
+    if array.ndim > 1 or (array.ndim == 1 and array.shape[0] != count):
+        raise InvalidInputError(f"{name} must be one number or one per key ({count}), got shape {array.shape}")
+    array = np.broadcast_to(array, (count,)).astype(np.float64)
+    outside = (array < low) | (array > high)
+    if np.any(outside):
+        raise InvalidInputError(
+            f"{name} must lie in [{low:g}, {high:g}], got {array[outside][0]:g} (first at key {first_index(outside)[0]})")
     return array

@@ -40,13 +40,13 @@ angular velocities are in ordinary radians per unit time.
 import numpy as np
 
 from . import quaternions as Q
-from ._arrays import as_float_array, first_index, row_blocks, unit_vectors, vector_norm
+from ._arrays import as_float_array, cross3, first_index, per_key, row_blocks, unit_vectors, vector_norm
 from .errors import DegenerateGeometryError, InvalidInputError
 
 __all__ = ["QuaternionTCB", "exp", "log"]
 
 RULES = ("time_adjusted", "unadjusted")
-END_CONDITIONS = ("natural", "closed")
+END_CONDITIONS = ("chord", "closed")
 
 # Below these arguments the closed forms lose digits to cancellation (or
 # divide 0 by 0) and truncated Taylor series take over; the first omitted
@@ -112,20 +112,14 @@ def _vector_of_product_with_conjugate(a, b):
     """Vector part of ``a conj(b)`` (Eq. B.45 with Eq. B.50 written out)."""
     aw, av = a[..., :1], a[..., 1:]
     bw, bv = b[..., :1], b[..., 1:]
-    return bw * av - aw * bv - _cross(av, bv)
+    return bw * av - aw * bv - cross3(av, bv)
 
 
 def _vector_of_conjugate_product(a, b):
     """Vector part of ``conj(a) b`` (Eq. B.45 with Eq. B.50 written out)."""
     aw, av = a[..., :1], a[..., 1:]
     bw, bv = b[..., :1], b[..., 1:]
-    return aw * bv - bw * av - _cross(av, bv)
-
-
-def _cross(a, b):
-    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
-    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack((ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx), axis=-1)
+    return aw * bv - bw * av - cross3(av, bv)
 
 
 def _arc_angle(p, q, axis=-1):
@@ -197,21 +191,6 @@ def _slerp_level(p, q, u, v, derivative, w=None, inv_sin=None, dp=None, dq=None)
     return r, dr
 
 
-def _key_parameter(value, name, n):
-    array = as_float_array(value, name)
-    if array.ndim == 0:
-        array = np.full(n, float(array))
-    elif array.shape != (n,):
-        raise InvalidInputError(f"{name} must be a scalar or have shape ({n},), got shape {array.shape}")
-    outside = np.abs(array) > 1.0
-    if np.any(outside):
-        raise InvalidInputError(
-            f"{name} must lie in [-1, 1] (first out of range at key {first_index(outside)[0]}: "
-            f"{array[outside][0]!r})"
-        )
-    return array.copy()
-
-
 def _read_only(array):
     array = np.array(array, dtype=np.float64)
     array.setflags(write=False)
@@ -222,7 +201,7 @@ class QuaternionTCB:
     """Kochanek-Bartels spline through rotation keys (Eq. B.88 on quaternions).
 
     ``QuaternionTCB(times, quaternions, tension=0, continuity=0, bias=0,
-    rule='time_adjusted', end='natural')``
+    rule='time_adjusted', end='chord')``
 
     ``times`` (n,), strictly increasing, ``n >= 2``; ``quaternions`` (n, 4)
     in ``(w, x, y, z)`` order, normalised on input (any non-zero multiple is
@@ -251,12 +230,13 @@ class QuaternionTCB:
 
     End keys lack one chord:
 
-    * ``end='natural'`` (default): the end tangent is the single chord,
+    * ``end='chord'`` (default): the end tangent is the single chord,
       ``T_out_0 = D_0`` and ``T_in_{n-1} = D_{n-2}`` (what Eq. B.88 gives at
       default parameters if the missing neighbour mirrors the existing one).
       Tension, continuity and bias need a neighbour on both sides, so the
-      two end keys ignore theirs, as in :mod:`animtools.tcb`.  (Its scalar
-      'natural' is different: a zero second derivative at the ends.)
+      two end keys ignore theirs, as in :mod:`animtools.tcb`.  (The scalar
+      curves' 'natural' end, a zero second derivative, has no simple
+      spherical analogue and is not offered here.)
     * ``end='closed'``: cyclic keys, at least 3.  The last key must be the
       same rotation as the first (within 1e-6 rad; its sign does not
       matter) and is the first key again: it takes the first key's tension,
@@ -286,7 +266,7 @@ class QuaternionTCB:
     """
 
     def __init__(self, times, quaternions, tension=0.0, continuity=0.0, bias=0.0,
-                 rule="time_adjusted", end="natural"):
+                 rule="time_adjusted", end="chord"):
         if rule not in RULES:
             raise InvalidInputError(f"rule must be one of {RULES}, got {rule!r}")
         if end not in END_CONDITIONS:
@@ -311,7 +291,7 @@ class QuaternionTCB:
                 f"quaternions must have shape ({n}, 4) to match times, got shape {keys.shape}"
             )
         keys = unit_vectors(keys, "quaternions")
-        parameters = [_key_parameter(value, name, n) for value, name in
+        parameters = [per_key(value, n, name, -1.0, 1.0) for value, name in
                       ((tension, "tension"), (continuity, "continuity"), (bias, "bias"))]
 
         # Flip signs cumulatively: once a key is negated, the next one must be
@@ -335,11 +315,11 @@ class QuaternionTCB:
                 array[-1] = array[0]
 
         chords = _log_unit(Q.multiply(Q.conjugate(keys[:-1]), keys[1:]))  # (n-1, 3)
-        if end == "natural":
+        if end == "chord":
             before, after = chords[:1], chords[-1:]
             interval_before, interval_after = intervals[:1], intervals[-1:]
         else:
-            before, after = chords[:1], chords[-1:]
+            before, after = chords[-1:], chords[:1]
             interval_before, interval_after = intervals[-1:], intervals[:1]
         chord_in = np.concatenate((before, chords))      # D_{i-1} at key i
         chord_out = np.concatenate((chords, after))      # D_i at key i
@@ -352,7 +332,7 @@ class QuaternionTCB:
         if rule == "time_adjusted":
             right = right * (2 * n_out / (n_in + n_out))[:, None]
             left = left * (2 * n_in / (n_in + n_out))[:, None]
-        if end == "natural":
+        if end == "chord":
             # Tension, continuity and bias shape the corner between two
             # chords; an end key has no corner, so it keeps the bare chord.
             right[0], left[-1] = chords[0], chords[-1]
@@ -400,7 +380,7 @@ class QuaternionTCB:
     continuity = property(lambda self: self._continuity, doc="Per-key continuity (n,) as used.")
     bias = property(lambda self: self._bias, doc="Per-key bias (n,) as used.")
     rule = property(lambda self: self._rule, doc="'time_adjusted' or 'unadjusted'.")
-    end = property(lambda self: self._end, doc="'natural' or 'closed'.")
+    end = property(lambda self: self._end, doc="'chord' or 'closed'.")
     control_points = property(
         lambda self: self._control,
         doc="Bezier control quaternions (n-1, 4, 4): ``[q_i, a_i, b_{i+1}, q_{i+1}]`` per segment.")

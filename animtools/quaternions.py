@@ -13,7 +13,7 @@ meaning and raises :class:`DegenerateGeometryError`.
 
 import numpy as np
 
-from ._arrays import as_float_array, first_index, row_blocks, unit_vectors, vector_norm
+from ._arrays import as_float_array, cross3, first_index, row_blocks, unit_vectors, vector_norm
 from .errors import DegenerateGeometryError, InvalidInputError
 
 __all__ = [
@@ -51,19 +51,11 @@ def _quat(q, name):
     return as_float_array(q, name, trailing=(4,))
 
 
-def _cross(a, b):
-    # Written out because np.cross's axis bookkeeping makes it about twice
-    # as slow, on single vectors and on large batches alike.
-    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
-    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack((ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx), axis=-1)
-
-
 def _multiply(q1, q2):
     w1, v1 = q1[..., :1], q1[..., 1:]
     w2, v2 = q2[..., :1], q2[..., 1:]
     w = w1 * w2 - np.sum(v1 * v2, axis=-1, keepdims=True)
-    v = w1 * v2 + w2 * v1 + _cross(v1, v2)
+    v = w1 * v2 + w2 * v1 + cross3(v1, v2)
     return np.concatenate((w, v), axis=-1)
 
 
@@ -131,8 +123,8 @@ def rotate_vectors(q, v):
     q = unit_vectors(_quat(q, "q"), "q")
     v = as_float_array(v, "v", trailing=(3,))
     s, u = q[..., :1], q[..., 1:]
-    t = 2.0 * _cross(u, v)
-    return v + s * t + _cross(u, t)
+    t = 2.0 * cross3(u, v)
+    return v + s * t + cross3(u, t)
 
 
 def from_axis_angle(axis, angle):
@@ -167,8 +159,10 @@ def to_axis_angle(q):
     length = vector_norm(v)
     angle = 2.0 * np.arctan2(length, q[..., 0])
     no_axis = length == 0.0
-    safe = np.where(no_axis, 1.0, length)[..., None]
-    axis = np.where(no_axis[..., None], np.array([1.0, 0.0, 0.0]), v / safe)
+    scale = np.where(no_axis, 1.0, np.max(np.abs(v), axis=-1))[..., None]
+    scaled = v / scale
+    safe = np.where(no_axis, 1.0, np.sqrt(np.sum(scaled * scaled, axis=-1)))[..., None]
+    axis = np.where(no_axis[..., None], np.array([1.0, 0.0, 0.0]), scaled / safe)
     return axis, angle
 
 

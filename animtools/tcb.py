@@ -12,23 +12,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._arrays import as_float_array
+from ._arrays import as_float_array, per_key
 from .easing import parabolic_ease
 from .errors import InvalidInputError
 from .splines import BezierSpline, _check_loop, _end_tangents, _knots, _points, hermite_spline
 
 RULES = ("time_adjusted", "unadjusted")
-
-
-def _per_key(value, count, name, low, high):
-    value = as_float_array(value, name)
-    if value.ndim > 1 or (value.ndim == 1 and value.shape[0] != count):
-        raise InvalidInputError(f"{name} must be one number or one per key ({count}), got shape {value.shape}")
-    outside = (value < low) | (value > high)
-    if np.any(outside):
-        bad = np.broadcast_to(value, (count,))[np.broadcast_to(outside, (count,))][0]
-        raise InvalidInputError(f"{name} must lie in [{low:g}, {high:g}], got {bad:g}")
-    return np.broadcast_to(value, (count,)).astype(np.float64)
 
 
 def tcb_tangents(previous, current, following, tension, continuity, bias):
@@ -69,11 +58,11 @@ def tcb_keys(times, values, tension=0.0, continuity=0.0, bias=0.0, ease_to=0.0, 
     times = _knots(times, count)
     return TCBKeys(
         times, values,
-        _per_key(tension, count, "tension", -1.0, 1.0),
-        _per_key(continuity, count, "continuity", -1.0, 1.0),
-        _per_key(bias, count, "bias", -1.0, 1.0),
-        _per_key(ease_to, count, "ease_to", 0.0, 1.0),
-        _per_key(ease_from, count, "ease_from", 0.0, 1.0),
+        per_key(tension, count, "tension", -1.0, 1.0),
+        per_key(continuity, count, "continuity", -1.0, 1.0),
+        per_key(bias, count, "bias", -1.0, 1.0),
+        per_key(ease_to, count, "ease_to", 0.0, 1.0),
+        per_key(ease_from, count, "ease_from", 0.0, 1.0),
         scalar,
     )
 

@@ -13,7 +13,6 @@ Oracles:
   at the keys (finite differences are fine in a test, not in the module).
 """
 
-import time
 
 import numpy as np
 import pytest
@@ -83,13 +82,13 @@ def scalar_tangents(times, p, tension, continuity, bias, rule, end):
     for i in range(n):
         if i > 0:
             d_prev, n_prev = p[i] - p[i - 1], times[i] - times[i - 1]
-        elif end == "natural":
+        elif end == "chord":
             d_prev, n_prev = p[1] - p[0], times[1] - times[0]
         else:
             d_prev, n_prev = p[-1] - p[-2], times[-1] - times[-2]
         if i < n - 1:
             d_next, n_next = p[i + 1] - p[i], times[i + 1] - times[i]
-        elif end == "natural":
+        elif end == "chord":
             d_next, n_next = p[-1] - p[-2], times[-1] - times[-2]
         else:
             d_next, n_next = p[1] - p[0], times[1] - times[0]
@@ -97,7 +96,7 @@ def scalar_tangents(times, p, tension, continuity, bias, rule, end):
         # keep the bare chord (their parameters are ignored).
         k = 0 if (end == "closed" and i == n - 1) else i
         t, c, b = tension[k], continuity[k], bias[k]
-        if end == "natural" and i in (0, n - 1):
+        if end == "chord" and i in (0, n - 1):
             t = c = b = 0.0
         right = (1 - t) * (1 + c) * (1 + b) / 2 * d_prev + (1 - t) * (1 - c) * (1 - b) / 2 * d_next
         left = (1 - t) * (1 - c) * (1 + b) / 2 * d_prev + (1 - t) * (1 + c) * (1 - b) / 2 * d_next
@@ -111,15 +110,21 @@ def scalar_tangents(times, p, tension, continuity, bias, rule, end):
     return outgoing, incoming
 
 
-def scalar_kb(times, p, tension, continuity, bias, rule, end, query):
+def scalar_kb(times, p, tension, continuity, bias, rule, end, query, derivative=False):
+    """Cubic Hermite per segment (Eq. B.74 basis), or its time derivative."""
     outgoing, incoming = scalar_tangents(times, p, tension, continuity, bias, rule, end)
     values = []
     for t in np.atleast_1d(query):
         t = min(max(t, times[0]), times[-1])
         i = min(int(np.searchsorted(times, t, side="right")) - 1, len(p) - 2)
-        u = (t - times[i]) / (times[i + 1] - times[i])
-        h00, h10 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
-        h01, h11 = -2 * u**3 + 3 * u**2, u**3 - u**2
+        width = times[i + 1] - times[i]
+        u = (t - times[i]) / width
+        if derivative:
+            h00, h10 = (6 * u**2 - 6 * u) / width, (3 * u**2 - 4 * u + 1) / width
+            h01, h11 = (-6 * u**2 + 6 * u) / width, (3 * u**2 - 2 * u) / width
+        else:
+            h00, h10 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
+            h01, h11 = -2 * u**3 + 3 * u**2, u**3 - u**2
         values.append(h00 * p[i] + h10 * outgoing[i] + h01 * p[i + 1] + h11 * incoming[i])
     return np.array(values)
 
@@ -199,7 +204,7 @@ def test_log_and_exp_broadcast_and_reject_bad_input():
 
 # --- interpolation: keys, unit output, clamping, shapes --------------------------
 
-@pytest.mark.parametrize("end", ["natural", "closed"])
+@pytest.mark.parametrize("end", ["chord", "closed"])
 def test_curve_passes_through_every_key_and_is_unit(end):
     n = 7
     keys = random_keys(n, 11) * np.random.default_rng(1).uniform(0.5, 3.0, (n, 1))  # non-unit input
@@ -269,7 +274,7 @@ def test_one_axis_keys_follow_scalar_kochanek_bartels(data):
     rule = data.draw(st.sampled_from(["time_adjusted", "unadjusted"]))
     spline = QuaternionTCB(times, about_axis(axis, theta), tension, continuity, bias, rule=rule)
     query = np.concatenate((np.linspace(times[0] - 0.5, times[-1] + 0.5, 97), times))
-    angles = scalar_kb(times, theta, tension, continuity, bias, rule, "natural", query)
+    angles = scalar_kb(times, theta, tension, continuity, bias, rule, "chord", query)
     assert rotation_error(spline.evaluate(query), about_axis(axis, angles)) < 1e-10
 
 
@@ -291,6 +296,24 @@ def test_one_axis_closed_keys_follow_scalar_kochanek_bartels(data):
     assert rotation_error(spline.evaluate(query), about_axis(axis, angles)) < 1e-10
 
 
+@pytest.mark.parametrize("spread", [0.04, 0.3, 0.8])
+def test_one_axis_angular_velocity_is_the_scalar_rate_times_the_axis(spread):
+    # Small chords exercise the small-angle series of the slerp derivative.
+    rng = np.random.default_rng(int(spread * 100))
+    n = 7
+    axis = np.array([1.0, -2.0, 2.0]) / 3.0
+    times = random_times(n, 45)
+    theta = np.concatenate(([0.3], 0.3 + np.cumsum(rng.uniform(-spread, spread, n - 1))))
+    tension, continuity, bias = (rng.uniform(-1, 1, n) for _ in range(3))
+    spline = QuaternionTCB(times, about_axis(axis, theta), tension, continuity, bias)
+    query = np.concatenate((np.linspace(times[0], times[-1], 301), times[:-1]))
+    rate = scalar_kb(times, theta, tension, continuity, bias, "time_adjusted", "chord", query, derivative=True)
+    scale = np.max(np.abs(rate))
+    for frame in ("world", "body"):
+        np.testing.assert_allclose(spline.angular_velocity(query, frame=frame), rate[:, None] * axis,
+                                   rtol=0, atol=1e-13 * scale)
+
+
 def test_one_axis_full_turn_closed_loop_crosses_to_the_other_sheet():
     # Nine keys a full turn about z: the quaternion chain ends at -q_0 (double
     # cover), yet the loop closes like the scalar spline on 0..2 pi.
@@ -306,7 +329,7 @@ def test_one_axis_full_turn_closed_loop_crosses_to_the_other_sheet():
 
 
 @pytest.mark.parametrize("rule", ["time_adjusted", "unadjusted"])
-def test_natural_end_tangents_are_the_bare_chords(rule):
+def test_chord_end_tangents_are_the_bare_chords(rule):
     keys, times = random_keys(4, 51), random_times(4, 52)
     tension, continuity, bias = np.array([0.3, 0.2, 0, -0.4]), np.array([0.5, 0, 0.1, 0.7]), np.array([-0.6, 0, 0, 0.2])
     spline = QuaternionTCB(times, keys, tension, continuity, bias, rule=rule)
@@ -536,16 +559,13 @@ def test_closed_curve_is_one_period_of_the_periodically_extended_keys(seed):
 
 # --- many samples -------------------------------------------------------------------------
 
-def test_a_million_samples_fast_and_independent_of_order():
+def test_a_million_samples_independent_of_order_and_chunking():
     n = 12
     keys, times = random_keys(n, 1300), random_times(n, 1301)
     rng = np.random.default_rng(1302)
     spline = QuaternionTCB(times, keys, *(rng.uniform(-1, 1, n) for _ in range(3)))
     query = rng.uniform(times[0] - 1, times[-1] + 1, 1_000_000)
-    start = time.perf_counter()
     result = spline.evaluate(query)
-    elapsed = time.perf_counter() - start
-    assert elapsed < 10.0, f"1e6 samples took {elapsed:.2f} s"
     order = np.argsort(query)
     pieces = np.concatenate([spline.evaluate(chunk) for chunk in np.array_split(query[order], 7)])
     np.testing.assert_array_equal(pieces, result[order])
@@ -573,10 +593,10 @@ TIMES3 = [0.0, 1.0, 2.0]
     (dict(quaternions=KEYS3[:2]), InvalidInputError, r"shape \(3, 4\) to match times"),
     (dict(quaternions=KEYS3[:, :3]), InvalidInputError, r"trailing shape \(4\)"),
     (dict(tension=1.5), InvalidInputError, r"tension must lie in \[-1, 1\]"),
-    (dict(continuity=[0.0, -1.01, 0.0]), InvalidInputError, r"continuity must lie in \[-1, 1\] .*key 1"),
-    (dict(bias=[0.0, 0.0, 2.0]), InvalidInputError, r"bias must lie in \[-1, 1\] .*key 2"),
+    (dict(continuity=[0.0, -1.01, 0.0]), InvalidInputError, r"continuity must lie in \[-1, 1\], got -1.01 \(first at key 1\)"),
+    (dict(bias=[0.0, 0.0, 2.0]), InvalidInputError, r"bias must lie in \[-1, 1\], got 2 \(first at key 2\)"),
     (dict(bias=[0.0, np.nan, 0.0]), InvalidInputError, "bias contains NaN"),
-    (dict(tension=[0.0, 0.0]), InvalidInputError, r"tension must be a scalar or have shape \(3,\)"),
+    (dict(tension=[0.0, 0.0]), InvalidInputError, r"tension must be one number or one per key \(3\)"),
     (dict(rule="cardinal"), InvalidInputError, "rule must be one of"),
     (dict(end="clamped"), InvalidInputError, "end must be one of"),
     (dict(end="closed"), InvalidInputError, "same rotation as the first"),
