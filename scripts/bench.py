@@ -20,7 +20,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from animtools import geometry, linalg, quaternions, tcb  # noqa: E402
+from animtools import geometry, linalg, quaternion_splines, quaternions, tcb  # noqa: E402
 
 CASES = {}
 
@@ -187,6 +187,37 @@ def bench_tcb_evaluation(scale):
         return curve.evaluate(samples)
 
     return ours, theirs, largest_difference
+
+
+@case("quaternion TCB, 100 keys, 100k samples", "splines 0.3.3 quaternion KochanekBartels")
+def bench_quaternion_tcb(scale):
+    try:
+        import splines.quaternion as package
+    except ImportError:
+        return None
+    rng = np.random.default_rng(10)
+    count = 100
+    keys = quaternions.normalize(rng.normal(size=(count, 4)))
+    for i in range(1, count):
+        keys[i] = quaternions.hemisphere_of(keys[i], keys[i - 1])
+    times = np.arange(count, dtype=np.float64)
+    parameters = rng.uniform(-1, 1, (count, 3))
+    parameters[[0, -1]] = 0.0
+    # Compare away from the ends, whose end conditions differ between the two.
+    samples = np.linspace(1.0, count - 2.0, int(100_000 * scale))
+
+    def ours():
+        return quaternion_splines.QuaternionTCB(times, keys, *parameters.T, rule="unadjusted").evaluate(samples)
+
+    def theirs():
+        curve = package.KochanekBartels([package.UnitQuaternion.from_unit_xyzw(np.roll(k, -1)) for k in keys],
+                                        times, tcb=parameters[1:-1], endconditions="natural")
+        return np.array([q.wxyz for q in curve.evaluate(samples)])
+
+    def compare(a, b):
+        return largest_difference(quaternions.canonical(a), quaternions.canonical(b))
+
+    return ours, theirs, compare
 
 
 def fresh_fcurve(name):

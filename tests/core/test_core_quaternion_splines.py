@@ -636,3 +636,30 @@ def test_bad_evaluation_input_raises():
         spline.evaluate("soon")
     with pytest.raises(InvalidInputError, match="frame must be"):
         spline.angular_velocity(0.5, frame="local")
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_interior_segments_match_the_splines_package(seed):
+    # An independent implementation (splines 0.3.3, evenly spaced keys);
+    # its end condition differs from ours, so only segments away from the
+    # ends are compared.
+    import splines.quaternion as package
+
+    rng = np.random.default_rng(seed)
+    n = 9
+    keys = rng.normal(size=(n, 4))
+    keys /= np.linalg.norm(keys, axis=1, keepdims=True)
+    for i in range(1, n):
+        if np.dot(keys[i], keys[i - 1]) < 0:
+            keys[i] = -keys[i]
+    times = np.arange(n, dtype=float)
+    parameters = rng.uniform(-1, 1, (n, 3))
+    parameters[[0, -1]] = 0.0
+    theirs = package.KochanekBartels([package.UnitQuaternion.from_unit_xyzw(np.roll(k, -1)) for k in keys],
+                                     times, tcb=parameters[1:-1], endconditions="natural")
+    ours = QuaternionTCB(times, keys, *parameters.T, rule="unadjusted")
+    query = np.linspace(1.0, n - 2.0, 97)
+    expected = np.array([q.wxyz for q in theirs.evaluate(query)])
+    got = ours.evaluate(query)
+    same_sign = np.sign(np.sum(got * expected, axis=1))[:, None]
+    np.testing.assert_allclose(got, same_sign * expected, atol=1e-12)
