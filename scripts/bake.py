@@ -10,6 +10,7 @@ or a failed bake exit non-zero with a message; nothing is saved then.
 
 Commands:
     slerp    key an object's rotation turning to a target's orientation (B.3.4)
+    path     build a spline path through objects and key an object along it (B.5, B.8.1)
 """
 
 import argparse
@@ -47,6 +48,17 @@ def bake_slerp(options):
     return f"keyed rotation of {options.object!r} over frames {options.start}-{options.end}"
 
 
+def bake_path(options):
+    names = [name.strip() for name in options.points.split(",") if name.strip()]
+    for name in names + [options.animate]:
+        if name not in bpy.data.objects:
+            raise BakeError(f"no object named {name!r} in {bpy.data.filepath or 'the scene'}")
+    run_operator(bpy.ops.animtools.spline_path, objects=",".join(names), kind=options.kind, closed=options.closed,
+                 animate=options.animate, frame_start=options.start, frame_end=options.end,
+                 timing=options.timing, ease_in=options.ease_in, ease_out=options.ease_out, follow=options.follow)
+    return f"keyed {options.animate!r} along a {options.kind} path over frames {options.start}-{options.end}"
+
+
 def parser():
     root = argparse.ArgumentParser(prog="bake.py", description=__doc__,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -61,6 +73,21 @@ def parser():
     slerp.add_argument("--end", type=int, required=True, help="last frame")
     slerp.add_argument("--long-way", action="store_true", help="turn the long way round")
     slerp.set_defaults(bake=bake_slerp)
+
+    path = commands.add_parser("path", help="key an object along a spline through other objects")
+    path.add_argument("--points", required=True, help="comma-separated object names, in path order")
+    path.add_argument("--animate", required=True, help="object to move along the path")
+    path.add_argument("--kind", default="catmull_rom",
+                      choices=["catmull_rom", "centripetal", "chordal", "tcb", "bisector", "relative_length",
+                               "blended_parabolas", "b_spline"])
+    path.add_argument("--closed", action="store_true")
+    path.add_argument("--start", type=int, default=1)
+    path.add_argument("--end", type=int, required=True)
+    path.add_argument("--timing", default="constant", choices=["constant", "parabolic", "sine"])
+    path.add_argument("--ease-in", type=float, default=0.2)
+    path.add_argument("--ease-out", type=float, default=0.2)
+    path.add_argument("--follow", action="store_true", help="also key rotation along the tangent")
+    path.set_defaults(bake=bake_path)
     return root
 
 

@@ -68,9 +68,9 @@ def build_stage(scene):
                           size=40.0, location=(0.0, 0.0, -0.01))
     floor.name = "Floor"
     focus = link(bpy.data.objects.new("Camera Focus", None), stage)
-    focus.location = (0.0, 0.8, 1.2)
+    focus.location = (0.3, 4.0, 1.0)
     camera = link(bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera")), stage)
-    camera.location = (0.0, -11.5, 5.5)
+    camera.location = (0.3, -10.0, 9.0)
     camera.data.lens = 30
     track = camera.constraints.new('TRACK_TO')
     track.target = focus
@@ -115,7 +115,7 @@ def showcase_closest_points(scene):
     for ob in (first, second):
         direction = ob.matrix_world.to_3x3().col[2].normalized()
         origin = ob.matrix_world.translation
-        rod(f"{ob.name} line", origin - 3.5 * direction, origin + 3.5 * direction, 0.05, grey, group)
+        rod(f"{ob.name} line", origin - 2.5 * direction, origin + 2.5 * direction, 0.05, grey, group)
     ends = [segment.matrix_world @ v.co for v in segment.data.vertices]
     accent = material("Closest", (1.0, 0.35, 0.05), emission=2.0)
     rod("Closest segment", ends[0], ends[1], 0.07, accent, group)
@@ -145,9 +145,67 @@ def showcase_slerp(scene):
         ghost.data.materials.clear()
         ghost.data.materials.append(ghost_material if frame not in (1, 48) else head.data.materials[0])
         ghost.matrix_world = head.matrix_world.copy()
-        ghost.location = (0.6 + 1.7 * index, 3.0, 1.0)
+        ghost.location = (0.6 + 1.7 * index, 2.2, 1.0)
     scene.frame_set(1)
     label("slerp, B.3.4", (3.5, -2.6, 0.0), group)
+
+
+def trail(name, ob, frames, radius, mat, collection):
+    """Small spheres where Blender's own animation puts ``ob`` at each frame."""
+    scene = bpy.context.scene
+    mesh = None
+    for frame in frames:
+        scene.frame_set(frame)
+        dot = add_primitive(bpy.ops.mesh.primitive_uv_sphere_add, collection, mat, radius=radius,
+                            location=ob.matrix_world.translation, segments=12, ring_count=6) if mesh is None else \
+            link(bpy.data.objects.new(f"{name} {frame}", mesh), collection)
+        if mesh is None:
+            mesh = dot.data
+        dot.name = f"{name} {frame}"
+        dot.location = ob.matrix_world.translation
+    scene.frame_set(1)
+
+
+def showcase_tcb(scene):
+    """B.5.11: one set of keys, three tensions, as played back by Blender's F-curves."""
+    group = bpy.data.collections.new("TCB")
+    scene.collection.children.link(group)
+    keys = [(1, 0.0), (10, 2.2), (18, 0.4), (30, 2.6), (40, 0.2)]
+    colours = {-0.6: (0.95, 0.3, 0.3), 0.0: (0.3, 0.75, 0.35), 0.8: (0.3, 0.4, 0.95)}
+    for row, (tension, colour) in enumerate(colours.items()):
+        ball = link(bpy.data.objects.new(f"TCB ball {tension:+.1f}", None), group)
+        for frame, height in keys:
+            ball.location = (-7.0 + frame * 0.15, 8.5 + row * 1.0, 0.3 + height)
+            ball.keyframe_insert("location", frame=frame)
+        bpy.ops.animtools.tcb_interpolate(object=ball.name, tension=tension)
+        trail(ball.name, ball, range(1, 41), 0.09, material(f"Trail {tension}", colour), group)
+    label("TCB tension -0.6, 0, 0.8, B.5.11", (-4.0, 7.2, 0.0), group)
+
+
+def showcase_spline_path(scene):
+    """B.5 and B.8.1: a centripetal Catmull-Rom path, travelled at constant speed."""
+    group = bpy.data.collections.new("Spline Path")
+    scene.collection.children.link(group)
+    stops = []
+    for index, location in enumerate([(1.0, 8.0, 0.5), (3.0, 11.0, 2.5), (4.2, 11.1, 2.6), (6.0, 8.5, 0.8), (7.5, 10.5, 1.5)]):
+        stop = link(bpy.data.objects.new(f"Path stop {index}", None), group)
+        stop.location = location
+        stops.append(stop)
+    rider = add_primitive(bpy.ops.mesh.primitive_cone_add, group, material("Rider", (0.95, 0.7, 0.1)),
+                          radius1=0.25, depth=0.7, location=(0, 0, 0))
+    rider.name = "Path rider"
+    rider.rotation_euler = (0.0, 0.0, 0.0)
+    bpy.context.view_layer.update()
+    bpy.ops.animtools.spline_path(objects=",".join(stop.name for stop in stops), kind='centripetal',
+                                  animate=rider.name, frame_start=1, frame_end=40, follow=True)
+    path = next(ob for ob in bpy.data.objects if ob.name.startswith("Path Centripetal"))
+    for owner in list(path.users_collection):
+        owner.objects.unlink(path)
+    group.objects.link(path)
+    path.data.bevel_depth = 0.035
+    path.data.materials.append(material("Path", (0.2, 0.2, 0.25)))
+    trail("Path rider", rider, range(1, 41, 3), 0.09, material("Rider trail", (0.95, 0.7, 0.1)), group)
+    label("spline path, B.5 + B.8.1", (4.4, 7.2, 0.0), group)
 
 
 def configure_render(scene, samples, resolution):
@@ -174,6 +232,8 @@ def main():
     build_stage(scene)
     showcase_closest_points(scene)
     showcase_slerp(scene)
+    showcase_tcb(scene)
+    showcase_spline_path(scene)
     configure_render(scene, options.samples, options.resolution)
 
     options.output_dir.mkdir(parents=True, exist_ok=True)

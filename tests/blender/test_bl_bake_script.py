@@ -66,3 +66,19 @@ def test_missing_blend_file_is_reported(tmp_path):
     result = bake("--blend", tmp_path / "nope.blend", "slerp", "--object", "A", "--target", "B", "--end", "3")
     assert result.returncode == 1
     assert "no such .blend file" in result.stderr
+
+
+def test_path_bake_keys_the_object_along_the_spline(tmp_path, make_empty):
+    for index, location in enumerate([(0, 0, 0), (4, 0, 0), (4, 4, 0), (0, 4, 2)]):
+        make_empty(f"Stop{index}", location=location)
+    make_empty("Runner")
+    path = tmp_path / "path.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    result = bake("--blend", path, "path", "--points", "Stop0,Stop1,Stop2,Stop3", "--animate", "Runner",
+                  "--kind", "centripetal", "--end", "24", "--follow")
+    assert result.returncode == 0, result.stderr
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    runner = bpy.data.objects["Runner"]
+    bpy.context.scene.frame_set(24)
+    assert tuple(runner.matrix_world.translation) == pytest.approx((0.0, 4.0, 2.0), abs=1e-5)
+    assert any(ob.name.startswith("Path") for ob in bpy.data.objects)

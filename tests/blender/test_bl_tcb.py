@@ -164,3 +164,19 @@ def test_object_without_animation_is_refused(make_empty):
     make_empty("Still")
     with pytest.raises(RuntimeError, match="has no animation"):
         bpy.ops.animtools.tcb_interpolate(object="Still")
+
+
+def test_linked_actions_are_refused(modules, animated, tmp_path):
+    library = tmp_path / "library.blend"
+    bpy.data.libraries.write(str(library), {animated.animation_data.action})
+    with bpy.data.libraries.load(str(library), link=True) as (source, target):
+        target.actions = list(source.actions)
+    linked = target.actions[0]
+    holder = bpy.data.objects.new("Holder", None)
+    bpy.context.scene.collection.objects.link(holder)
+    holder.animation_data_create()
+    holder.animation_data.action = linked
+    if modules["compat"].SLOTTED_ACTIONS:
+        holder.animation_data.action_slot = linked.slots[0]
+    with pytest.raises(RuntimeError, match="is linked from"):
+        bpy.ops.animtools.tcb_interpolate(object="Holder")
