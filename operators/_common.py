@@ -40,6 +40,15 @@ def reports_errors(execute):
     return wrapper
 
 
+def objects_named(names):
+    """The objects named in a comma-separated list, in its order; unknown names raise."""
+    wanted = [name.strip() for name in names.split(",") if name.strip()]
+    missing = [name for name in wanted if name not in bpy.data.objects]
+    if missing:
+        raise OperatorInputError(f"No object named {', '.join(repr(n) for n in missing)}")
+    return [bpy.data.objects[name] for name in wanted]
+
+
 def poll_object_mode(cls, context):
     """Operators that add or key objects run in Object Mode only."""
     if context.mode != 'OBJECT':

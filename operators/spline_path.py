@@ -32,11 +32,7 @@ TIMING_ITEMS = [
 
 def _object_points(context, names):
     if names.strip():
-        wanted = [name.strip() for name in names.split(",") if name.strip()]
-        missing = [name for name in wanted if name not in bpy.data.objects]
-        if missing:
-            raise _common.OperatorInputError(f"No object named {', '.join(map(repr, missing))}")
-        objects = [bpy.data.objects[name] for name in wanted]
+        objects = _common.objects_named(names)
     else:
         # Blender keeps no selection order for objects: the active object
         # leads, the others follow by name.
