@@ -29,6 +29,11 @@ bpy_environment() {
         rm -rf "$venv"
         "$python" -m venv "$venv" || return 1
         "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements" >&2 || return 1
+        # Gaertner's Miniball (C++), the oracle for exact bounding spheres. Its
+        # sdist only builds against the environment's own numpy 1.x headers,
+        # hence no build isolation; without it the tests use a scipy oracle.
+        "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-build-isolation \
+            cyminiball==2.1.2 >&2 || echo "note: cyminiball did not build; sphere tests fall back to scipy" >&2
         cp "$requirements" "$venv/requirements.txt"
     fi
     echo "$venv/bin/python"
