@@ -4,4 +4,4 @@
 import bpy
 
 register, unregister = bpy.utils.register_submodule_factory(
-    __name__, ("tcb_data", "closest_points", "bake_slerp", "tcb_interpolate", "tcb_handlers", "spline_path"))
+    __name__, ("tcb_data", "closest_points", "bake_slerp", "tcb_interpolate", "tcb_handlers", "spline_path", "bounds"))

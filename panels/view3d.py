@@ -54,5 +54,26 @@ class ANIMTOOLS_PT_view3d_curves(SidebarTab, bpy.types.Panel):
         draw_tool(self.layout, context, "animtools.spline_path", "B.5")
 
 
-classes = (ANIMTOOLS_PT_view3d, ANIMTOOLS_PT_view3d_transforms, ANIMTOOLS_PT_view3d_curves)
+class ANIMTOOLS_PT_view3d_bounds(SidebarTab, bpy.types.Panel):
+    bl_label = "Bounds"
+    bl_idname = "ANIMTOOLS_PT_view3d_bounds"
+    bl_space_type = 'VIEW_3D'
+    bl_parent_id = "ANIMTOOLS_PT_view3d"
+
+    def draw(self, context):
+        layout = self.layout
+        draw_tool(layout, context, "animtools.convex_hull", "B.2.10")
+        draw_tool(layout, context, "animtools.bounding_sphere", "Fig. B.23")
+        draw_tool(layout, context, "animtools.bounding_box", "B.2.10")
+        draw_tool(layout, context, "animtools.bounding_slabs", "Eq. B.32")
+        column = layout.column(align=True)
+        column.label(text="Game-engine colliders:")
+        row = column.row(align=True)
+        row.operator("animtools.convex_hull", text="UCX").prefix = "UCX_"
+        row.operator("animtools.bounding_box", text="UBX").prefix = "UBX_"
+        row.operator("animtools.bounding_sphere", text="USP").prefix = "USP_"
+
+
+classes = (ANIMTOOLS_PT_view3d, ANIMTOOLS_PT_view3d_transforms, ANIMTOOLS_PT_view3d_curves,
+           ANIMTOOLS_PT_view3d_bounds)
 register, unregister = bpy.utils.register_classes_factory(classes)

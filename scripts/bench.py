@@ -12,6 +12,7 @@ every problem size.  Timings are never asserted in tests; they live here.
 """
 
 import argparse
+import functools
 import sys
 import time
 from pathlib import Path
@@ -218,6 +219,120 @@ def bench_quaternion_tcb(scale):
         return largest_difference(quaternions.canonical(a), quaternions.canonical(b))
 
     return ours, theirs, compare
+
+
+@functools.lru_cache(maxsize=None)
+def hull_clouds():
+    """The random clouds the hull benchmarks use: uniform in a cube and on a sphere."""
+    rng = np.random.default_rng(11)
+    sphere = rng.normal(size=(100_000, 3))
+    sphere /= np.linalg.norm(sphere, axis=1, keepdims=True)
+    return {"cube": rng.uniform(-1, 1, (1_000_000, 3)), "sphere": sphere}
+
+
+def compare_vertex_sets(ours, theirs):
+    """0 when the hulls have exactly the same vertices (by input index), else the count that differ."""
+    return float(len(set(ours.vertex_indices.tolist()) ^ set(theirs.tolist())))
+
+
+def hull_case(cloud):
+    def setup(scale):
+        from scipy.spatial import ConvexHull as Qhull
+
+        from animtools import hull
+
+        cloud_points = hull_clouds()[cloud]
+        points = cloud_points[: int(len(cloud_points) * scale)]
+        return (lambda: hull.convex_hull(points)), (lambda: Qhull(points).vertices), compare_vertex_sets
+    return setup
+
+
+case("convex hull, 1e6 points in a cube", "scipy Qhull (vertex-set diff)")(hull_case("cube"))
+case("convex hull, 1e5 points on a sphere", "scipy Qhull (vertex-set diff)")(hull_case("sphere"))
+
+
+@case("convex hull, 1e6 cube points vs bmesh", "bmesh.ops.convex_hull (hull vertex count diff)")
+def bench_hull_bmesh(scale):
+    if mathutils_or_none() is None:
+        return None
+    import bmesh
+
+    from animtools import hull
+
+    points = hull_clouds()["cube"][: int(1_000_000 * scale)]
+
+    def theirs():
+        shape = bmesh.new()
+        try:
+            for point in points:
+                shape.verts.new(point)
+            result = bmesh.ops.convex_hull(shape, input=shape.verts)
+            return np.array([len([v for v in result["geom"] if isinstance(v, bmesh.types.BMVert)])])
+        finally:
+            shape.free()
+
+    return (lambda: np.array([len(hull.convex_hull(points).vertices)])), theirs, largest_difference
+
+
+@case("exact bounding sphere, 1e6 points", "cyminiball (Gaertner's Miniball, radius rel. diff)")
+def bench_minimal_sphere(scale):
+    try:
+        import cyminiball
+    except ImportError:
+        return None
+    from animtools import bounds
+
+    points = np.random.default_rng(12).normal(size=(int(1_000_000 * scale), 3))
+
+    def compare(ours, theirs):
+        return abs(float(ours.radius) - float(np.sqrt(theirs[1]))) / float(np.sqrt(theirs[1]))
+
+    return (lambda: bounds.minimal_sphere(points)), (lambda: cyminiball.compute(points)), compare
+
+
+def suzanne(subdivisions=0):
+    """Blender's monkey head (bpy module only), optionally subdivided, as points."""
+    import bmesh
+
+    shape = bmesh.new()
+    try:
+        bmesh.ops.create_monkey(shape)
+        for _ in range(subdivisions):
+            bmesh.ops.subdivide_edges(shape, edges=shape.edges[:], cuts=1, use_grid_fill=True)
+        return np.array([tuple(v.co) for v in shape.verts])
+    finally:
+        shape.free()
+
+
+@case("oriented box, Suzanne subdivided x3", "axis-aligned box (volume ratio OBB/AABB)")
+def bench_oriented_box(scale):
+    if mathutils_or_none() is None:
+        return None
+    from animtools import bounds
+
+    points = suzanne(subdivisions=3)
+
+    def compare(ours, theirs):
+        return float(ours.volume) / float(theirs.volume)
+
+    return (lambda: bounds.oriented_box(points)), (lambda: bounds.aabb(points)), compare
+
+
+@case("Ritter sphere on Suzanne and a doubled cube", "exact sphere (radius ratio Ritter/exact)")
+def bench_ritter_ratio(scale):
+    if mathutils_or_none() is None:
+        return None
+    from animtools import bounds
+
+    head = suzanne()
+    cube = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=float)
+    doubled = np.concatenate([cube, cube])
+
+    def compare(ours, theirs):
+        return max(float(a.radius) / float(b.radius) for a, b in zip(ours, theirs))
+
+    return ((lambda: [bounds.ritter_sphere(p) for p in (head, doubled)]),
+            (lambda: [bounds.minimal_sphere(p) for p in (head, doubled)]), compare)
 
 
 def fresh_fcurve(name):
