@@ -68,9 +68,9 @@ def build_stage(scene):
                           size=40.0, location=(0.0, 0.0, -0.01))
     floor.name = "Floor"
     focus = link(bpy.data.objects.new("Camera Focus", None), stage)
-    focus.location = (0.3, 4.0, 1.0)
+    focus.location = (0.3, 2.6, 0.6)
     camera = link(bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera")), stage)
-    camera.location = (0.3, -10.0, 9.0)
+    camera.location = (0.3, -13.5, 10.0)
     camera.data.lens = 30
     track = camera.constraints.new('TRACK_TO')
     track.target = focus
@@ -122,7 +122,7 @@ def showcase_closest_points(scene):
     for index, point in enumerate(ends):
         add_primitive(bpy.ops.mesh.primitive_uv_sphere_add, group, accent, radius=0.16,
                       location=point).name = f"Closest point {index}"
-    label("closest points, Eq. B.30", (-3.8, -2.6, 0.0), group)
+    label("closest points, Eq. B.30", (-3.8, -1.4, 0.0), group)
 
 
 def showcase_slerp(scene):
@@ -147,7 +147,7 @@ def showcase_slerp(scene):
         ghost.matrix_world = head.matrix_world.copy()
         ghost.location = (0.6 + 1.7 * index, 2.2, 1.0)
     scene.frame_set(1)
-    label("slerp, B.3.4", (3.5, -2.6, 0.0), group)
+    label("slerp, B.3.4", (4.6, -1.4, 0.0), group)
 
 
 def trail(name, ob, frames, radius, mat, collection):
@@ -208,6 +208,40 @@ def showcase_spline_path(scene):
     label("spline path, B.5 + B.8.1", (4.4, 7.2, 0.0), group)
 
 
+def wireframe(ob, mat, thickness=0.02):
+    """Render a volume as its edges, so the mesh inside stays visible."""
+    modifier = ob.modifiers.new("Wire", 'WIREFRAME')
+    modifier.thickness = thickness
+    ob.data.materials.append(mat)
+    ob.display_type = 'TEXTURED'
+
+
+def showcase_bounds(scene):
+    """B.2.10: a head's convex hull, oriented box and exact bounding sphere."""
+    group = bpy.data.collections.new("Bounds")
+    scene.collection.children.link(group)
+    skin = material("Bounds head", (0.85, 0.8, 0.75))
+    heads = []
+    for index, x in enumerate((-1.7, 0.0, 1.7)):
+        head = add_primitive(bpy.ops.mesh.primitive_monkey_add, group, skin, size=1.1, location=(x, -3.2, 0.9))
+        head.name = f"Bounds head {index}"
+        head.rotation_euler = (math.radians(10), 0.0, math.radians(20 * (index - 1)))
+        heads.append(head)
+    bpy.context.view_layer.update()
+    bpy.ops.animtools.convex_hull(objects=heads[0].name)
+    bpy.ops.animtools.bounding_box(objects=heads[1].name, kind='OBB')
+    bpy.ops.animtools.bounding_sphere(objects=heads[2].name, method='EXACT', add_mesh=True)
+    volumes = bpy.data.collections["AnimTools Bounds"]
+    colours = {"Convex": (1.0, 0.45, 0.1), "Box": (0.1, 0.3, 1.0), "Sphere": (0.3, 0.75, 0.35)}
+    for ob in volumes.objects:
+        if ob.type != 'MESH':
+            continue
+        source = ob.get("animtools_source") or ob.parent.get("animtools_source")
+        kind = {heads[0].name: "Convex", heads[1].name: "Box"}.get(source, "Sphere")
+        wireframe(ob, material(f"{kind} wire", colours[kind], emission=0.5))
+    label("hull, box, sphere, B.2.10", (0.0, -4.6, 0.0), group)
+
+
 def configure_render(scene, samples, resolution):
     scene.render.engine = 'CYCLES'
     scene.cycles.device = 'CPU'
@@ -234,6 +268,7 @@ def main():
     showcase_slerp(scene)
     showcase_tcb(scene)
     showcase_spline_path(scene)
+    showcase_bounds(scene)
     configure_render(scene, options.samples, options.resolution)
 
     options.output_dir.mkdir(parents=True, exist_ok=True)

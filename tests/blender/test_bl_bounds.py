@@ -153,3 +153,12 @@ def test_bad_selection_reports_and_creates_nothing():
         bpy.ops.animtools.bounding_box(objects="Empty Mesh")
     assert sorted(bpy.data.objects.keys()) == sorted(before + ["Empty Mesh"])
     assert COLLECTION not in bpy.data.collections
+
+
+@pytest.mark.parametrize("operator", ["convex_hull", "bounding_sphere", "bounding_box", "bounding_slabs"])
+def test_nan_vertices_are_reported_not_crashed_on(operator):
+    # bmesh.ops.convex_hull segfaults on NaN; ours refuses with a message.
+    mesh_object("Broken", [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (float("nan"), 0.0, 1.0)])
+    with pytest.raises(RuntimeError, match="NaN"):
+        getattr(bpy.ops.animtools, operator)(objects="Broken")
+    assert COLLECTION not in bpy.data.collections

@@ -11,7 +11,8 @@ import pytest
 import blender_session
 
 CHECKOUT = Path(__file__).resolve().parents[2]
-OPERATORS = ("closest_points", "bake_slerp", "tcb_interpolate", "tcb_refresh", "spline_path")
+OPERATORS = ("closest_points", "bake_slerp", "tcb_interpolate", "tcb_refresh", "spline_path", "convex_hull",
+             "bounding_sphere", "bounding_box", "bounding_slabs")
 
 
 def test_operators_are_registered_under_animtools():
@@ -24,6 +25,7 @@ def test_operators_are_registered_under_animtools():
     ("ANIMTOOLS_PT_view3d", "VIEW_3D"),
     ("ANIMTOOLS_PT_view3d_transforms", "VIEW_3D"),
     ("ANIMTOOLS_PT_view3d_curves", "VIEW_3D"),
+    ("ANIMTOOLS_PT_view3d_bounds", "VIEW_3D"),
     ("ANIMTOOLS_PT_graph_editor_tcb", "GRAPH_EDITOR"),
     ("ANIMTOOLS_PT_graph_editor", "GRAPH_EDITOR"),
 ])
