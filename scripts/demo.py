@@ -273,6 +273,7 @@ def main():
 
     options.output_dir.mkdir(parents=True, exist_ok=True)
     blend = options.output_dir / "animtools_demo.blend"
+    bpy.context.preferences.filepaths.save_version = 0  # no .blend1 backups beside the output
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     print(f"wrote {blend}")
     if not options.no_render:
