@@ -35,6 +35,7 @@ __all__ = [
     "slerp",
     "to_axis_angle",
     "to_matrix",
+    "turn",
 ]
 
 IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
@@ -373,3 +374,18 @@ def slerp(q1, q2, t, shortest_path=True):
     # Slerp output is unit up to rounding; lerp output is not, and
     # renormalising both keeps callers from accumulating drift.
     return result / np.sqrt(np.sum(result * result, axis=-1, keepdims=True))
+
+
+def turn(start, end, t, long_way=False):
+    """Rotations turning from ``start`` to ``end`` at constant angular speed, and the angle turned.
+
+    The short way unless ``long_way``: q and -q are one rotation
+    (Eq. B.58), and which of the two ``end`` is taken decides the direction
+    round.  ``t`` in [0, 1] runs from start to end.
+    """
+    start = unit_vectors(_quat(start, "start"), "start")
+    end = hemisphere_of(unit_vectors(_quat(end, "end"), "end"), start)
+    angle = angle_between(start, end)
+    if long_way:
+        end, angle = -end, 2.0 * np.pi - angle
+    return slerp(start, end, t, shortest_path=False), angle

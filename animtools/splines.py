@@ -438,3 +438,22 @@ def fcurve_handles(spline):
     left[0] = 2.0 * np.array([knots[0], control[0, 0]]) - right[0]
     right[-1] = 2.0 * np.array([knots[-1], control[-1, 3]]) - left[-1]
     return left, right
+
+
+def bezier_points(spline, closed=False):
+    """Points and handles of a Bezier curve object that is exactly ``spline``.
+
+    Returns ``(co, left, right)``: each point's position and its incoming and
+    outgoing handle, as Blender's and most packages' Bezier curves store
+    them.  Segment i runs from point i's right handle to point i+1's left
+    handle.  Open curves mirror the inner handles at the two ends; closed
+    ones (last control point back at the first) drop the repeated point and
+    wrap the handles.
+    """
+    control = spline.control
+    ends = np.concatenate([control[:, 0], control[-1:, 3]])
+    right = np.concatenate([control[:, 1], 2.0 * control[-1:, 3] - control[-1:, 2]])
+    left = np.concatenate([2.0 * control[:1, 0] - control[:1, 1], control[:, 2]])
+    if closed:
+        return ends[:-1], np.concatenate([control[-1:, 2], control[:-1, 2]]), right[:-1]
+    return ends, left, right

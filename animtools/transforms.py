@@ -22,6 +22,7 @@ __all__ = [
     "transform_points",
     "transform_vectors",
     "translation_matrix",
+    "in_parent_space",
 ]
 
 
@@ -178,3 +179,15 @@ def transform_normals(m, n, normalize=True):
     if normalize:
         out = unit_vectors(out, "transformed normal")
     return out
+
+
+def in_parent_space(basis, world, other_world):
+    """``other_world`` expressed in the space an object's own transform ``basis`` lives in.
+
+    An object's world matrix is ``parent_frame @ basis``; the same frame
+    turns any world matrix into the values the object's own channels would
+    need to reach it.
+    """
+    basis = _matrix(basis, "basis")
+    parent_frame = _matrix(world, "world") @ inverse(basis)
+    return inverse(parent_frame) @ _matrix(other_world, "other_world")

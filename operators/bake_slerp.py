@@ -4,7 +4,7 @@
 import bpy
 import numpy as np
 
-from ..animtools import linalg, quaternions
+from ..animtools import linalg, quaternions, transforms
 from . import _common, compat, keyframes
 
 
@@ -35,26 +35,18 @@ class ANIMTOOLS_OT_bake_slerp(bpy.types.Operator):
                 f"End frame ({self.frame_end}) must come after the start frame ({self.frame_start})")
 
         basis = np.array(source.matrix_basis, dtype=np.float64)
-        # The frame the object's own rotation is expressed in: world = parent_frame @ basis.
-        parent_frame = _common.world_matrix(source) @ linalg.inverse(basis)
+        goal = transforms.in_parent_space(basis, _common.world_matrix(source), _common.world_matrix(target))
         start = quaternions.from_matrix(linalg.nearest_rotation(basis))
-        end = quaternions.from_matrix(
-            linalg.nearest_rotation(linalg.inverse(parent_frame) @ _common.world_matrix(target)))
+        end = quaternions.from_matrix(linalg.nearest_rotation(goal))
         frames = np.arange(self.frame_start, self.frame_end + 1, dtype=np.float64)
         t = (frames - self.frame_start) / (self.frame_end - self.frame_start)
-        end = quaternions.hemisphere_of(end, start)
-        if not self.shortest_path:
-            end = -end
-        rotations = quaternions.slerp(start, end, t, shortest_path=False)
+        rotations, angle = quaternions.turn(start, end, t, long_way=not self.shortest_path)
 
         source.rotation_mode = 'QUATERNION'
         for index in range(4):
             fcurve = compat.ensure_fcurve(source, "rotation_quaternion", index, group_name="Object Transforms")
             keyframes.write_keys(fcurve, frames, rotations[:, index])
-        angle = float(quaternions.angle_between(start, end))
-        if not self.shortest_path:
-            angle = 2.0 * np.pi - angle
-        self.report({'INFO'}, f"Keyed {len(frames)} frames turning {np.degrees(angle):.2f} degrees")
+        self.report({'INFO'}, f"Keyed {len(frames)} frames turning {np.degrees(float(angle)):.2f} degrees")
         return {'FINISHED'}
 
 

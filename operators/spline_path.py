@@ -5,7 +5,7 @@ import bmesh
 import bpy
 import numpy as np
 
-from ..animtools import paths
+from ..animtools import paths, splines
 from . import _common, compat, keyframes
 
 KIND_ITEMS = [
@@ -76,14 +76,8 @@ def _vertex_points(context):
 
 def write_bezier_curve(name, spline, closed, collection):
     """A new curve object whose single Bezier spline is exactly ``spline``."""
-    control = spline.control
-    segments = control.shape[0]
-    count = segments if closed else segments + 1
-    co = np.concatenate([control[:, 0], control[-1:, 3]])[:count]
-    right = np.concatenate([control[:, 1], [2 * control[-1, 3] - control[-1, 2]]])[:count]
-    left = np.concatenate([[2 * control[0, 0] - control[0, 1]], control[:, 2]])
-    if closed:
-        left = np.concatenate([control[-1:, 2], control[:-1, 2]])
+    co, left, right = splines.bezier_points(spline, closed)
+    count = len(co)
     data = bpy.data.curves.new(name, 'CURVE')
     data.dimensions = '3D'
     data.resolution_u = 24

@@ -711,3 +711,15 @@ def test_hemisphere_of_picks_the_sign_facing_the_reference():
     # Interpolating towards the flipped quaternion never turns more than pi.
     halfway = Q.slerp(reference, flipped, 0.5, shortest_path=False)
     assert np.all(Q.angle_between(reference, halfway) <= np.pi / 2 + 1e-12)
+
+
+def test_turn_goes_the_short_or_the_long_way():
+    start = Q.IDENTITY
+    end = Q.from_axis_angle([0.0, 0.0, 1.0], np.radians(60))
+    short, short_angle = Q.turn(start, -end, np.array([0.0, 0.5, 1.0]))  # -end: same rotation
+    assert short_angle == pytest.approx(np.radians(60))
+    assert Q.same_rotation(short[1], Q.from_axis_angle([0.0, 0.0, 1.0], np.radians(30)))
+    long, long_angle = Q.turn(start, end, np.array([0.0, 0.5, 1.0]), long_way=True)
+    assert long_angle == pytest.approx(np.radians(300))
+    assert Q.same_rotation(long[1], Q.from_axis_angle([0.0, 0.0, 1.0], np.radians(-150)))
+    assert Q.same_rotation(long[2], end) and Q.same_rotation(long[0], start)

@@ -232,3 +232,17 @@ def test_bad_input():
         splines.nonuniform_catmull_rom([[0.0, 0.0], [0.0, 0.0], [1.0, 1.0]])
     with pytest.raises(InvalidInputError, match="degree"):
         splines.bezier_matrix(0)
+
+
+@pytest.mark.parametrize("closed", [False, True])
+def test_bezier_points_give_every_segment_its_control_points(closed):
+    points = random_points(12, 5)
+    if closed:
+        points = np.concatenate([points, points[:1]])
+    spline = splines.catmull_rom(points, end="closed" if closed else "natural")
+    co, left, right = splines.bezier_points(spline, closed)
+    count = len(co)
+    assert count == (len(points) - 1 if closed else len(points))
+    for segment, c in enumerate(spline.control):
+        a, b = segment, (segment + 1) % count
+        np.testing.assert_allclose([co[a], right[a], left[b], co[b]], c, atol=1e-13)

@@ -330,3 +330,12 @@ def test_non_finite_input_raises(call):
 def test_wrong_shape_raises(call):
     with pytest.raises(InvalidInputError, match="trailing shape"):
         call()
+
+
+def test_in_parent_space_recovers_the_channels_that_reach_a_world_matrix():
+    rng = np.random.default_rng(5)
+    parent = T.homogeneous(Rotation.random(random_state=1).as_matrix() * 2.0, rng.normal(size=3))
+    basis = T.homogeneous(Rotation.random(random_state=2).as_matrix(), rng.normal(size=3))
+    wanted = T.homogeneous(Rotation.random(random_state=3).as_matrix(), rng.normal(size=3))
+    result = T.in_parent_space(basis, parent @ basis, parent @ wanted)
+    np.testing.assert_allclose(result, wanted, atol=1e-12)
