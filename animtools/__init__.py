@@ -5,8 +5,8 @@ with numpy (inside Blender it is ``bl_ext.<repo>.animtools.animtools``).
 Arrays are float64 and every function broadcasts over leading dimensions.
 """
 
-from . import (arclength, bounds, easing, errors, geometry, hull, kinematics, linalg, paths, polytopes,
-               quaternion_splines, quaternions, splines, tcb, transforms)
+from . import (arclength, bounds, easing, errors, geometry, hull, inverse_kinematics, kinematics, linalg, optimize,
+               paths, polytopes, quaternion_splines, quaternions, splines, tcb, transforms)
 from .errors import (
     AnimToolsError,
     DegenerateGeometryError,
@@ -25,8 +25,10 @@ __all__ = [
     "errors",
     "geometry",
     "hull",
+    "inverse_kinematics",
     "kinematics",
     "linalg",
+    "optimize",
     "paths",
     "polytopes",
     "quaternion_splines",
