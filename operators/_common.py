@@ -77,6 +77,13 @@ def named_or_selected_objects(context, names, count, what):
     return objects
 
 
+def frame_range(start, end):
+    """The frames start..end inclusive as floats; an empty or reversed range raises."""
+    if end <= start:
+        raise OperatorInputError(f"End frame ({end}) must come after the start frame ({start})")
+    return np.arange(start, end + 1, dtype=np.float64)
+
+
 def world_matrix(ob):
     """``ob.matrix_world`` as a float64 (4, 4) array."""
     return np.array(ob.matrix_world, dtype=np.float64)

@@ -5,7 +5,7 @@ import bpy
 import numpy as np
 
 from ..animtools import linalg, quaternions, transforms
-from . import _common, compat, keyframes
+from . import _common, keyframes
 
 
 class ANIMTOOLS_OT_bake_slerp(bpy.types.Operator):
@@ -30,22 +30,17 @@ class ANIMTOOLS_OT_bake_slerp(bpy.types.Operator):
         source, target = _common.named_or_selected_objects(
             context, (self.source, self.target), 2, "Bake slerp")
         _common.check_editable(source)
-        if self.frame_end <= self.frame_start:
-            raise _common.OperatorInputError(
-                f"End frame ({self.frame_end}) must come after the start frame ({self.frame_start})")
+        frames = _common.frame_range(self.frame_start, self.frame_end)
 
         basis = np.array(source.matrix_basis, dtype=np.float64)
         goal = transforms.in_parent_space(basis, _common.world_matrix(source), _common.world_matrix(target))
         start = quaternions.from_matrix(linalg.nearest_rotation(basis))
         end = quaternions.from_matrix(linalg.nearest_rotation(goal))
-        frames = np.arange(self.frame_start, self.frame_end + 1, dtype=np.float64)
         t = (frames - self.frame_start) / (self.frame_end - self.frame_start)
         rotations, angle = quaternions.turn(start, end, t, long_way=not self.shortest_path)
 
         source.rotation_mode = 'QUATERNION'
-        for index in range(4):
-            fcurve = compat.ensure_fcurve(source, "rotation_quaternion", index, group_name="Object Transforms")
-            keyframes.write_keys(fcurve, frames, rotations[:, index])
+        keyframes.write_channels(source, "rotation_quaternion", frames, rotations)
         self.report({'INFO'}, f"Keyed {len(frames)} frames turning {np.degrees(float(angle)):.2f} degrees")
         return {'FINISHED'}
 

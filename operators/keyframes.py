@@ -9,6 +9,8 @@ so writing n keys one by one is quadratic; ``keyframe_points.add`` plus
 import bpy
 import numpy as np
 
+from . import compat
+
 _INTERPOLATION = {
     item.identifier: item.value
     for item in bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items
@@ -37,3 +39,11 @@ def read_keys(fcurve):
     coordinates = np.empty(2 * len(fcurve.keyframe_points), dtype=np.float32)
     fcurve.keyframe_points.foreach_get("co", coordinates)
     return coordinates[0::2].astype(np.float64), coordinates[1::2].astype(np.float64)
+
+
+def write_channels(id_data, data_path, frames, values, group_name="Object Transforms"):
+    """Key every component of ``data_path`` at once: ``values`` is (frames, components)."""
+    values = np.asarray(values, dtype=np.float64)
+    for index in range(values.shape[1]):
+        fcurve = compat.ensure_fcurve(id_data, data_path, index, group_name=group_name)
+        write_keys(fcurve, frames, values[:, index])

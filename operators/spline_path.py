@@ -6,7 +6,7 @@ import bpy
 import numpy as np
 
 from ..animtools import paths, splines
-from . import _common, compat, keyframes
+from . import _common, keyframes
 
 KIND_ITEMS = [
     ('catmull_rom', "Catmull-Rom", "Uniform Catmull-Rom (Eqs. B.75, B.76)"),
@@ -142,10 +142,7 @@ class ANIMTOOLS_OT_spline_path(bpy.types.Operator):
             if mover.parent is not None:
                 # Keys are in the parent's space; a parented mover would be offset.
                 raise _common.OperatorInputError(f"{mover.name!r} has a parent; clear it to animate in world space")
-            if self.frame_end <= self.frame_start:
-                raise _common.OperatorInputError(
-                    f"End frame ({self.frame_end}) must come after the start frame ({self.frame_start})")
-            frames = np.arange(self.frame_start, self.frame_end + 1, dtype=np.float64)
+            frames = _common.frame_range(self.frame_start, self.frame_end)
             ease = (self.ease_in, self.ease_out) if self.timing == 'parabolic' else (0.0, 0.0)
             positions, tangents = paths.travel(spline, len(frames), self.timing, *ease)
             rotations = paths.follow_rotations(tangents) if self.follow else None
@@ -154,14 +151,10 @@ class ANIMTOOLS_OT_spline_path(bpy.types.Operator):
         path = write_bezier_curve(f"Path {dict((k, n) for k, n, _ in KIND_ITEMS)[self.kind]}",
                                   spline, self.closed, collection)
         if mover is not None:
-            for index in range(3):
-                fcurve = compat.ensure_fcurve(mover, "location", index, group_name="Object Transforms")
-                keyframes.write_keys(fcurve, frames, positions[:, index])
+            keyframes.write_channels(mover, "location", frames, positions)
             if rotations is not None:
                 mover.rotation_mode = 'QUATERNION'
-                for index in range(4):
-                    fcurve = compat.ensure_fcurve(mover, "rotation_quaternion", index, group_name="Object Transforms")
-                    keyframes.write_keys(fcurve, frames, rotations[:, index])
+                keyframes.write_channels(mover, "rotation_quaternion", frames, rotations)
         self.report({'INFO'}, f"{path.name}: {len(spline.control)} segments through {len(points)} points")
         return {'FINISHED'}
 
