@@ -6,7 +6,7 @@ Arrays are float64 and every function broadcasts over leading dimensions.
 """
 
 from . import (arclength, bounds, easing, errors, geometry, hull, inverse_kinematics, kinematics, linalg, optimize,
-               paths, polytopes, quaternion_splines, quaternions, splines, tcb, transforms)
+               paths, polytopes, quaternion_splines, quaternions, rigging, splines, tcb, transforms)
 from .errors import (
     AnimToolsError,
     DegenerateGeometryError,
@@ -33,6 +33,7 @@ __all__ = [
     "polytopes",
     "quaternion_splines",
     "quaternions",
+    "rigging",
     "splines",
     "tcb",
     "transforms",

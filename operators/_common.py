@@ -1,7 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Helpers every operator shares: finding objects, preferences, error reports."""
 
+import contextlib
 import functools
+import os
+import tempfile
 
 import bpy
 import numpy as np
@@ -108,3 +111,38 @@ def check_editable(id_data):
     """Refuse to write into linked (library) data, which Blender would not save."""
     if id_data.library is not None:
         raise OperatorInputError(f"{id_data.name!r} is linked from {id_data.library.filepath}; make it local first")
+
+
+def output_path(filepath, extension):
+    """An absolute output path: ``//`` resolved against the .blend, ``extension`` added when missing."""
+    if not filepath.strip():
+        raise OperatorInputError("No output file given")
+    path = bpy.path.abspath(filepath)
+    if filepath.startswith("//") and not bpy.data.filepath:
+        raise OperatorInputError(f"{filepath!r} is relative to the .blend, which has not been saved yet")
+    if not path.lower().endswith(extension):
+        path += extension
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise OperatorInputError(f"Folder {folder!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise OperatorInputError(f"Folder {folder!r} is not writable")
+    return os.path.abspath(path)
+
+
+@contextlib.contextmanager
+def atomic_output(path):
+    """Yield a temporary file name beside ``path``; on success it replaces ``path``.
+
+    A failure (or an interruption) removes the temporary file, so a good
+    file already at ``path`` is never replaced by a half-written one.
+    """
+    handle, temporary = tempfile.mkstemp(prefix=".animtools-", suffix=".tmp", dir=os.path.dirname(path))
+    os.close(handle)
+    try:
+        yield temporary
+        os.replace(temporary, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.remove(temporary)
+        raise

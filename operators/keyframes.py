@@ -47,3 +47,31 @@ def write_channels(id_data, data_path, frames, values, group_name="Object Transf
     for index in range(values.shape[1]):
         fcurve = compat.ensure_fcurve(id_data, data_path, index, group_name=group_name)
         write_keys(fcurve, frames, values[:, index])
+
+
+def replace_keys_in_range(fcurve, frames, values, interpolation='LINEAR'):
+    """Key ``values`` at ``frames``, replacing only the keys between the first and last frame.
+
+    Keys outside that range keep their values, handles and interpolation.
+    """
+    frames = np.asarray(frames, dtype=np.float64)
+    points = fcurve.keyframe_points
+    existing, _ = read_keys(fcurve)
+    inside = np.flatnonzero((existing >= frames.min() - 1e-3) & (existing <= frames.max() + 1e-3))
+    if len(inside) == len(existing):
+        write_keys(fcurve, frames, values, interpolation)
+        return
+    for index in inside[::-1]:
+        points.remove(points[int(index)], fast=True)
+    kept = len(points)
+    points.add(len(frames))
+    coordinates = np.empty(2 * len(points), dtype=np.float32)
+    points.foreach_get("co", coordinates)
+    coordinates[2 * kept::2] = frames
+    coordinates[2 * kept + 1::2] = np.asarray(values, dtype=np.float64)
+    points.foreach_set("co", coordinates)
+    modes = np.empty(len(points), dtype=np.int32)
+    points.foreach_get("interpolation", modes)
+    modes[kept:] = _INTERPOLATION[interpolation]
+    points.foreach_set("interpolation", modes)
+    fcurve.update()

@@ -14,11 +14,12 @@ class SidebarTab:
 
 
 def draw_tool(layout, context, operator, equation):
-    """One operator button, with its equation reference when the user wants it."""
+    """One operator button, with its equation reference when the user wants it; returns its properties."""
     row = layout.row(align=True)
-    row.operator(operator)
+    properties = row.operator(operator)
     if preferences(context).show_equations:
         row.label(text=equation)
+    return properties
 
 
 class ANIMTOOLS_PT_view3d(SidebarTab, bpy.types.Panel):

@@ -12,7 +12,8 @@ import blender_session
 
 CHECKOUT = Path(__file__).resolve().parents[2]
 OPERATORS = ("closest_points", "bake_slerp", "tcb_interpolate", "tcb_refresh", "spline_path", "convex_hull",
-             "bounding_sphere", "bounding_box", "bounding_slabs")
+             "bounding_sphere", "bounding_box", "bounding_slabs", "dh_joint_add", "dh_joint_remove", "dh_joint_move",
+             "dh_load_preset", "dh_build_armature", "dh_import", "dh_export", "dh_set_joints", "dh_solve_ik")
 
 
 def test_operators_are_registered_under_animtools():
@@ -26,6 +27,7 @@ def test_operators_are_registered_under_animtools():
     ("ANIMTOOLS_PT_view3d_transforms", "VIEW_3D"),
     ("ANIMTOOLS_PT_view3d_curves", "VIEW_3D"),
     ("ANIMTOOLS_PT_view3d_bounds", "VIEW_3D"),
+    ("ANIMTOOLS_PT_view3d_kinematics", "VIEW_3D"),
     ("ANIMTOOLS_PT_graph_editor_tcb", "GRAPH_EDITOR"),
     ("ANIMTOOLS_PT_graph_editor", "GRAPH_EDITOR"),
 ])

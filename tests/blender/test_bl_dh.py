@@ -1,0 +1,307 @@
+"""DH armatures: Blender's evaluated pose is the core's forward kinematics (B.4).
+
+Oracles: the core's float64 forward kinematics and bone layout (themselves
+checked against Robotics Toolbox poses in the core tests), the JSON table
+read back, and the target's own world matrix for inverse kinematics.
+"""
+
+import importlib
+import json
+import math
+
+import bpy
+import numpy as np
+import pytest
+
+PRESET_KEYS = ["planar_3r", "ball_and_socket", "puma560", "stanford", "ur5", "panda"]
+
+
+def build(preset):
+    assert bpy.ops.animtools.dh_build_armature(source=preset) == {'FINISHED'}
+    return bpy.context.active_object
+
+
+def chain_of(core, ob):
+    return core.kinematics.DHChain.from_json(json.loads(ob.animtools_dh.source))
+
+
+def random_q(chain, rng):
+    low = np.where(np.isfinite(chain.lower), chain.lower, -math.pi)
+    high = np.where(np.isfinite(chain.upper), chain.upper, math.pi)
+    return rng.uniform(low, high)
+
+
+def set_joints(q):
+    assert bpy.ops.animtools.dh_set_joints(values=", ".join(repr(float(v)) for v in q)) == {'FINISHED'}
+
+
+def bone_names(ob):
+    dh = ob.animtools_dh
+    return [row.bone for row in dh.joints] + [dh.tool_bone]
+
+
+def pose_matrices(ob):
+    bpy.context.view_layer.update()
+    return np.array([np.array(ob.pose.bones[name].matrix) for name in bone_names(ob)])
+
+
+def tool_world(ob):
+    bpy.context.view_layer.update()
+    return np.array(ob.matrix_world) @ np.array(ob.pose.bones[ob.animtools_dh.tool_bone].matrix)
+
+
+def scene_snapshot():
+    return sorted((ob.name, ob.type, len(ob.data.bones) if ob.type == 'ARMATURE' else 0) for ob in bpy.data.objects)
+
+
+@pytest.mark.parametrize("preset", PRESET_KEYS)
+def test_evaluated_pose_matches_forward_kinematics(core, preset):
+    ob = build(preset)
+    chain = core.kinematics.PRESETS[preset]
+    layout = core.rigging.bone_layout(chain)
+    assert len(ob.data.bones) == chain.n + 1
+    rest = np.array([np.array(ob.data.bones[name].matrix_local) for name in bone_names(ob)])
+    np.testing.assert_allclose(rest, layout.rest, atol=1e-5)
+    rng = np.random.default_rng(5)
+    for _ in range(4):
+        q = random_q(chain, rng)
+        set_joints(q)
+        np.testing.assert_allclose(pose_matrices(ob), core.rigging.posed_bones(chain, q, layout), atol=1e-5)
+        # The tool bone's origin and frame are the core's tool pose (bone y = tool z).
+        tool = tool_world(ob)
+        expected = np.array(ob.matrix_world) @ chain.tool_pose(q)
+        np.testing.assert_allclose(tool[:3, 3], expected[:3, 3], atol=1e-5)
+        np.testing.assert_allclose(tool[:3, 1], expected[:3, 2], atol=1e-5)
+
+
+@pytest.mark.parametrize("preset", ["stanford", "panda"])
+def test_each_joint_is_one_unlocked_channel(core, preset):
+    ob = build(preset)
+    chain = core.kinematics.PRESETS[preset]
+    for joint, row in zip(chain.joints, ob.animtools_dh.joints):
+        bone = ob.pose.bones[row.bone]
+        if joint.type == "revolute":
+            assert tuple(bone.lock_rotation) == (True, True, False) and all(bone.lock_location)
+            assert bone.rotation_mode == 'XYZ'
+        else:
+            assert tuple(bone.lock_location) == (True, True, False) and all(bone.lock_rotation)
+        assert all(bone.lock_scale)
+    tool = ob.pose.bones[ob.animtools_dh.tool_bone]
+    assert all(tool.lock_rotation) and all(tool.lock_location)
+
+
+def test_limits_are_constraints_that_clamp_like_the_core(core):
+    ob = build("panda")
+    chain = core.kinematics.PRESETS["panda"]
+    for joint, row in zip(chain.joints, ob.animtools_dh.joints):
+        (constraint,) = ob.pose.bones[row.bone].constraints
+        assert constraint.type == 'LIMIT_ROTATION' and constraint.owner_space == 'LOCAL'
+        assert constraint.min_z == pytest.approx(joint.min, abs=1e-6)
+        assert constraint.max_z == pytest.approx(joint.max, abs=1e-6)
+    # Joint 4's range is [-3.0718, -0.0698]: 0.5 lies past the upper end.
+    q = np.array([0.3, 0.2, -0.1, 0.5, 0.4, 1.0, 0.2])
+    for value, row in zip(q, ob.animtools_dh.joints):
+        ob.pose.bones[row.bone].rotation_euler[2] = value
+    layout = core.rigging.bone_layout(chain)
+    np.testing.assert_allclose(pose_matrices(ob), core.rigging.posed_bones(chain, chain.clamp(q), layout), atol=1e-5)
+
+
+def test_stanford_prismatic_limits_and_wide_revolute_ranges(core):
+    ob = build("stanford")
+    rows = ob.animtools_dh.joints
+    (slide,) = ob.pose.bones[rows[2].bone].constraints
+    assert slide.type == 'LIMIT_LOCATION' and slide.use_min_z and slide.use_max_z
+    assert slide.min_z == pytest.approx(12 * 0.0254, abs=1e-6)
+    ur5 = build("ur5")
+    # +-360 degrees allows every orientation: no constraint is needed.
+    assert all(len(ur5.pose.bones[row.bone].constraints) == 0 for row in ur5.animtools_dh.joints)
+
+
+def test_zero_length_links_get_a_display_length(core):
+    ob = build("ball_and_socket")
+    lengths = [ob.data.bones[name].length for name in bone_names(ob)]
+    assert min(lengths) > 0.1
+
+
+def test_rebuild_keeps_joint_animation_and_follows_renames(core):
+    ob = build("puma560")
+    chain = core.kinematics.PRESETS["puma560"]
+    rng = np.random.default_rng(11)
+    poses = {1: random_q(chain, rng), 20: random_q(chain, rng)}
+    for frame, q in poses.items():
+        bpy.context.scene.frame_set(frame)
+        assert bpy.ops.animtools.dh_set_joints(values=str(list(q)), keyframe=True) == {'FINISHED'}
+    dh = ob.animtools_dh
+    dh.joints[1].name = "shoulder"
+    dh.joints[2].a = 0.5
+    assert bpy.ops.animtools.dh_build_armature() == {'FINISHED'}
+    ob = bpy.data.objects[ob.name]
+    assert ob.animtools_dh.joints[1].bone == "shoulder" and "joint2" not in ob.data.bones
+    edited = core.kinematics.PRESETS["puma560"]
+    edited = edited.replace(joints=tuple(j.replace(a=0.5) if i == 2 else j for i, j in enumerate(edited.joints)))
+    layout = core.rigging.bone_layout(edited)
+    for frame, q in poses.items():
+        bpy.context.scene.frame_set(frame)
+        np.testing.assert_allclose(pose_matrices(ob), core.rigging.posed_bones(edited, q, layout), atol=1e-5)
+
+
+def test_export_then_import_round_trips_exactly(core, tmp_path):
+    build("panda")
+    path = tmp_path / "panda.json"
+    assert bpy.ops.animtools.dh_export(filepath=str(path)) == {'FINISHED'}
+    exported = core.kinematics.DHChain.from_json(path.read_text())
+    assert exported == core.kinematics.PRESETS["panda"]
+    assert bpy.ops.animtools.dh_import(filepath=str(path)) == {'FINISHED'}
+    imported = bpy.context.active_object
+    assert imported.type == 'ARMATURE' and len(imported.data.bones) == 8
+    assert core.kinematics.DHChain.from_json(imported.animtools_dh.source) == exported
+
+
+def test_an_edited_value_exports_as_typed(core, tmp_path):
+    ob = build("planar_3r")
+    ob.animtools_dh.joints[1].a = 0.25
+    path = tmp_path / "arm.json"
+    assert bpy.ops.animtools.dh_export(filepath=str(path)) == {'FINISHED'}
+    joints = json.loads(path.read_text())["joints"]
+    assert joints[1]["a"] == 0.25 and joints[2]["a"] == 1.0
+
+
+def test_csv_import(core, tmp_path):
+    path = tmp_path / "two.csv"
+    path.write_text("name,type,a,alpha,d,theta,min,max\nbase,revolute,0,0,0.3,0,-1,1\nslide,prismatic,0.2,1.5707963267948966,0,0,0,0.5\n")
+    assert bpy.ops.animtools.dh_import(filepath=str(path)) == {'FINISHED'}
+    ob = bpy.context.active_object
+    assert [row.joint_type for row in ob.animtools_dh.joints] == ['revolute', 'prismatic']
+    q = np.array([0.4, 0.3])
+    set_joints(q)
+    chain = core.kinematics.DHChain.from_csv(path.read_text())
+    np.testing.assert_allclose(tool_world(ob)[:3, 3], (np.array(ob.matrix_world) @ chain.tool_pose(q))[:3, 3], atol=1e-5)
+
+
+BAD_TABLES = [
+    ({"joints": []}, "empty"),
+    ({"joints": [{"a": 1.0, "min": 1.0, "max": -1.0}]}, "greater than max"),
+    ({"joints": [{"a": float("nan")}]}, "finite|NaN"),
+    ({"joints": [{"type": "ball"}]}, "revolute' or 'prismatic"),
+    ({"joints": [{"a": 1.0}], "convention": "craig"}, "convention"),
+]
+
+
+@pytest.mark.parametrize("table, message", BAD_TABLES)
+def test_bad_files_are_refused_and_create_nothing(tmp_path, table, message):
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(table))
+    before = scene_snapshot()
+    with pytest.raises(RuntimeError, match=message):
+        bpy.ops.animtools.dh_import(filepath=str(path))
+    assert scene_snapshot() == before and not bpy.data.armatures
+
+
+def test_bad_table_edits_leave_the_armature_unchanged():
+    ob = build("puma560")
+    before = [tuple(map(tuple, b.matrix_local)) for b in ob.data.bones]
+    row = ob.animtools_dh.joints[0]
+    row.use_limits, row.min_angle, row.max_angle = True, 1.0, -1.0
+    with pytest.raises(RuntimeError, match="greater than max"):
+        bpy.ops.animtools.dh_build_armature()
+    assert [tuple(map(tuple, b.matrix_local)) for b in ob.data.bones] == before
+    while len(ob.animtools_dh.joints):
+        ob.animtools_dh.joints.remove(0)
+    with pytest.raises(RuntimeError, match="empty DH table"):
+        bpy.ops.animtools.dh_build_armature()
+    assert len(ob.data.bones) == 7
+
+
+def test_set_joints_refuses_wrong_counts_and_limits(core):
+    ob = build("panda")
+    before = [tuple(b.rotation_euler) for b in ob.pose.bones]
+    with pytest.raises(RuntimeError, match="7 joints; got 3"):
+        bpy.ops.animtools.dh_set_joints(values="0.1, 0.2, 0.3")
+    with pytest.raises(RuntimeError, match="joint4"):
+        bpy.ops.animtools.dh_set_joints(values="0, 0, 0, 0.5, 0, 1, 0")
+    with pytest.raises(RuntimeError, match="numbers"):
+        bpy.ops.animtools.dh_set_joints(values="0, 0, zero, 0, 0, 1, 0")
+    assert [tuple(b.rotation_euler) for b in ob.pose.bones] == before
+
+
+def make_target(name, matrix):
+    import mathutils
+
+    target = bpy.data.objects.new(name, None)
+    bpy.context.scene.collection.objects.link(target)
+    target.matrix_world = mathutils.Matrix(np.asarray(matrix).tolist())
+    return target
+
+
+@pytest.mark.parametrize("preset", ["puma560", "panda"])
+def test_solve_ik_reaches_a_reachable_pose(core, preset):
+    ob = build(preset)
+    ob.location = (0.5, -0.2, 0.1)
+    ob.rotation_euler = (0.0, 0.0, 0.7)
+    bpy.context.view_layer.update()
+    chain = core.kinematics.PRESETS[preset]
+    goal = np.array(ob.matrix_world) @ chain.tool_pose(random_q(chain, np.random.default_rng(3)))
+    make_target("Goal", goal)
+    bpy.context.view_layer.objects.active = ob
+    assert bpy.ops.animtools.dh_solve_ik(target="Goal") == {'FINISHED'}
+    reached = tool_world(ob)
+    np.testing.assert_allclose(reached[:3, 3], goal[:3, 3], atol=1e-5)
+    # Bone y is the tool's z; bone x is the tool's x.
+    np.testing.assert_allclose(reached[:3, 1], goal[:3, 2], atol=1e-5)
+    np.testing.assert_allclose(reached[:3, 0], goal[:3, 0], atol=1e-5)
+
+
+def test_solve_ik_position_only(core):
+    ob = build("puma560")
+    make_target("Point", np.array([[1, 0, 0, 0.3], [0, 1, 0, 0.2], [0, 0, 1, 0.5], [0, 0, 0, 1.0]]))
+    bpy.context.view_layer.objects.active = ob
+    assert bpy.ops.animtools.dh_solve_ik(target="Point", orientation=False) == {'FINISHED'}
+    np.testing.assert_allclose(tool_world(ob)[:3, 3], [0.3, 0.2, 0.5], atol=1e-5)
+
+
+def test_unreachable_and_self_targets_change_nothing(core):
+    ob = build("puma560")
+    make_target("Far", np.array([[1, 0, 0, 5.0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]]))
+    bpy.context.view_layer.objects.active = ob
+    before = pose_matrices(ob)
+    with pytest.raises(RuntimeError, match="out of reach"):
+        bpy.ops.animtools.dh_solve_ik(target="Far", restarts=3)
+    with pytest.raises(RuntimeError, match="another object"):
+        bpy.ops.animtools.dh_solve_ik(target=ob.name)
+    with pytest.raises(RuntimeError, match="No object named"):
+        bpy.ops.animtools.dh_solve_ik(target="Ghost")
+    np.testing.assert_array_equal(pose_matrices(ob), before)
+
+
+def test_bake_ik_follows_an_animated_target_and_reports_unreachable_frames(core, addon_package):
+    ob = build("puma560")
+    chain = core.kinematics.PRESETS["puma560"]
+    rng = np.random.default_rng(8)
+    start = random_q(chain, rng)
+    target = make_target("Mover", chain.tool_pose(start))
+    poses = {}
+    for frame in range(1, 11):
+        # A smooth reachable path: the tool pose along a straight line in joint space.
+        q = start + (frame - 1) * 0.03
+        poses[frame] = chain.tool_pose(chain.clamp(q))
+        import mathutils
+
+        target.matrix_world = mathutils.Matrix(poses[frame].tolist())
+        target.keyframe_insert("location", frame=frame)
+        target.keyframe_insert("rotation_euler", frame=frame)
+    target.location = (5.0, 0.0, 0.0)
+    target.keyframe_insert("location", frame=12)
+    bpy.context.view_layer.objects.active = ob
+    assert bpy.ops.animtools.dh_solve_ik(target="Mover", bake=True, frame_start=1, frame_end=12,
+                                         orientation=False, restarts=2) == {'FINISHED'}
+    for frame in (1, 5, 10):
+        bpy.context.scene.frame_set(frame)
+        target_world = np.array(bpy.data.objects["Mover"].matrix_world)
+        np.testing.assert_allclose(tool_world(ob)[:3, 3], target_world[:3, 3], atol=1e-4)
+    compat = importlib.import_module(f"{addon_package}.operators.compat")
+    curves = list(compat.fcurves(ob))
+    assert len(curves) == chain.n
+    keyed = {round(p.co[0]) for fc in curves for p in fc.keyframe_points}
+    assert 12 not in keyed and {1, 10} <= keyed
+
+
