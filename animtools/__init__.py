@@ -5,8 +5,9 @@ with numpy (inside Blender it is ``bl_ext.<repo>.animtools.animtools``).
 Arrays are float64 and every function broadcasts over leading dimensions.
 """
 
-from . import (arclength, bounds, easing, errors, geometry, hull, inverse_kinematics, kinematics, linalg, optimize,
-               paths, polytopes, quaternion_splines, quaternions, rigging, splines, tcb, transforms)
+from . import (arclength, bounds, dh_axes, easing, errors, geometry, hull, inverse_kinematics, kinematics, linalg, noise,
+               optimize, paths, polytopes, quaternion_splines, quaternions, random_numbers, rigging, splines, tcb,
+               transforms)
 from .errors import (
     AnimToolsError,
     DegenerateGeometryError,
@@ -21,6 +22,7 @@ __all__ = [
     "SingularMatrixError",
     "arclength",
     "bounds",
+    "dh_axes",
     "easing",
     "errors",
     "geometry",
@@ -28,11 +30,13 @@ __all__ = [
     "inverse_kinematics",
     "kinematics",
     "linalg",
+    "noise",
     "optimize",
     "paths",
     "polytopes",
     "quaternion_splines",
     "quaternions",
+    "random_numbers",
     "rigging",
     "splines",
     "tcb",

@@ -40,7 +40,9 @@ __all__ = [
     "DHChain",
     "link_transform",
     "planar_arm",
+    "ball_and_socket_joints",
     "ball_and_socket_arm",
+    "gimbal_locked",
     "from_json",
     "to_json",
     "from_csv",
@@ -360,6 +362,55 @@ class DHChain:
         """``q`` clipped into the joint limits."""
         return np.clip(self._q(q), self.lower, self.upper)
 
+    def joint_indices(self, joints=None):
+        """Positions (k,) of the selected joints: names, indices, or None for all.
+
+        A name must match exactly one joint; negative indices count from the
+        end; a joint may not be selected twice (it would count its axis twice).
+        """
+        if joints is None:
+            return np.arange(self.n)
+        if isinstance(joints, (str, int, np.integer)):
+            joints = (joints,)
+        names = [j.name for j in self.joints]
+        out = []
+        if isinstance(joints, np.ndarray):
+            joints = joints.tolist()
+        for item in joints:
+            if isinstance(item, str):
+                if names.count(item) != 1:
+                    raise InvalidInputError(f"{names.count(item)} joints are named {item!r}; name exactly one")
+                out.append(names.index(item))
+            elif isinstance(item, (int, np.integer)) and not isinstance(item, (bool, np.bool_)):
+                if not -self.n <= item < self.n:
+                    raise InvalidInputError(f"joint index {item} is out of range for a {self.n}-joint chain")
+                out.append(int(item) % self.n)
+            else:
+                raise InvalidInputError(f"joints must be names or indices, got {item!r}")
+        if not out:
+            raise InvalidInputError("joints selects no joint")
+        if len(set(out)) != len(out):
+            raise InvalidInputError(f"joints selects a joint twice: {list(joints)!r}")
+        return np.array(out)
+
+    def rotational_rank(self, q, joints=None, tolerance=1e-9):
+        """Rank of the angular rows of the Jacobian over some joints, shape (...).
+
+        The angular columns of revolute joints are their unit world axes
+        (prismatic columns are zero), so the rank counts how many independent
+        directions those joints can turn the tool about at ``q``.  Singular
+        values at or below ``tolerance`` count as zero; for two axes the
+        smallest singular value is about the sine of the angle between them.
+        This is the test for the gimbal lock of B.4.3.
+        """
+        tolerance = _finite_number(tolerance, "tolerance")
+        if tolerance < 0:
+            raise InvalidInputError(f"tolerance must not be negative, got {tolerance!r}")
+        index = self.joint_indices(joints)
+        angular = self.jacobian(q)[..., 3:, :][..., index]
+        singular = np.linalg.svd(angular, compute_uv=False)
+        return np.count_nonzero(singular > tolerance, axis=-1)
+
     # --- conventions ---------------------------------------------------------
 
     def converted(self, convention):
@@ -534,6 +585,59 @@ def planar_arm(lengths=(1.0, 1.0, 1.0)):
     return DHChain(joints, "modified", tool=_tx(lengths[-1]), name="planar arm (Table B.3)")
 
 
+def ball_and_socket_joints(a=0.0, alpha=0.0, d=0.0, name="B", limits=None, *, middle_offset=math.pi / 2):
+    """A ball-and-socket joint as three revolute joints, modified rows (B.4.3).
+
+    The three 1-DOF joints ``name1, name2, name3`` share one point: the links
+    between them have zero length and each twists 90 degrees (Fig. B.31,
+    Table B.4 with its twists moved down a row for Eq. B.63).  The two
+    twists add up to 180 degrees, so with the middle angle at zero the first
+    and third axes would be colinear (gimbal lock); the middle joint is
+    therefore given a theta offset of ``middle_offset`` (90 degrees, as
+    Table B.4's ``90 + theta_B2``), which makes the three axes mutually
+    perpendicular at q = 0.
+
+    ``a, alpha, d`` are the incoming link to the first joint (the row's
+    length, twist and offset, as for any modified row).  ``limits`` is None
+    or three ``(min, max)`` pairs bounding q (for the middle joint, q is
+    measured from the offset pose); a None bound means unbounded.
+    Returns a tuple of three :class:`Joint`.
+    """
+    if not isinstance(name, str):
+        raise InvalidInputError(f"name must be a string, got {name!r}")
+    a, alpha, d, middle_offset = (_finite_number(v, what) for v, what in
+                                  ((a, "a"), (alpha, "alpha"), (d, "d"), (middle_offset, "middle_offset")))
+    if limits is None:
+        bounds = [(None, None)] * 3
+    else:
+        try:
+            bounds = [tuple(pair) for pair in limits]
+        except TypeError:
+            raise InvalidInputError(f"limits must be three (min, max) pairs, got {limits!r}") from None
+        if len(bounds) != 3 or any(len(pair) != 2 for pair in bounds):
+            raise InvalidInputError(f"limits must be three (min, max) pairs, got {limits!r}")
+    half_pi = math.pi / 2
+    rows = ((a, alpha, d, 0.0), (0.0, half_pi, 0.0, middle_offset), (0.0, half_pi, 0.0, 0.0))
+    return tuple(Joint(a=ra, alpha=ral, d=rd, theta=rt, min=low, max=high, name=f"{name}{k + 1}")
+                 for k, ((ra, ral, rd, rt), (low, high)) in enumerate(zip(rows, bounds)))
+
+
+def gimbal_locked(chain, q, joints=None, tolerance=1e-9):
+    """True where the selected revolute joints have lost a rotational DOF, shape (...).
+
+    Locked means the angular rows of the Jacobian over ``joints`` (names or
+    indices, None for all) have rank below ``min(3, number of revolute
+    joints selected)``: incrementally changing two of them rotates about
+    one axis (B.4.3).  Select the three joints of one ball, e.g.
+    ``("B1", "B2", "B3")``, to ask about that ball alone; over a whole chain
+    structurally parallel axes (a planar arm) count as locked too.
+    See :meth:`DHChain.rotational_rank` for ``tolerance``.
+    """
+    index = chain.joint_indices(joints)
+    revolute = sum(chain.joints[i].type == "revolute" for i in index)
+    return chain.rotational_rank(q, index, tolerance) < min(3, revolute)
+
+
 def ball_and_socket_arm(la=1.0, lb=1.0, lc=1.0):
     """The book's hinge / ball-and-socket / hinge arm (Figs. B.30-B.31, Table B.4).
 
@@ -542,18 +646,11 @@ def ball_and_socket_arm(la=1.0, lb=1.0, lc=1.0):
     (the twist between a joint and the *next*).  Read that way it matches
     the text: B1-B2 and B2-B3 twist 90 degrees each, so at theta_B2 = 0 the
     first and third ball axes would be colinear, hence B2's 90 degree offset.
-    In modified rows the twists therefore move down one row; the hand's
-    link LC is the tool.
+    In modified rows the twists therefore move down one row (see
+    :func:`ball_and_socket_joints`); the hand's link LC is the tool.
     """
     la, lb, lc = (_finite_number(v, name) for v, name in ((la, "la"), (lb, "lb"), (lc, "lc")))
-    half_pi = math.pi / 2
-    joints = (
-        Joint(name="A"),
-        Joint(a=la, name="B1"),
-        Joint(alpha=half_pi, theta=half_pi, name="B2"),
-        Joint(alpha=half_pi, name="B3"),
-        Joint(a=lb, name="C"),
-    )
+    joints = (Joint(name="A"),) + ball_and_socket_joints(a=la, name="B") + (Joint(a=lb, name="C"),)
     return DHChain(joints, "modified", tool=_tx(lc), name="ball-and-socket arm (Table B.4)")
 
 

@@ -406,6 +406,190 @@ def bench_blender_evaluation(scale):
     return ours, (lambda: exact.evaluate(samples)), largest_difference
 
 
+@functools.lru_cache(maxsize=None)
+def noise_points(count):
+    return np.random.default_rng(13).uniform(-10, 10, (count, 3))
+
+
+def noise_range(ours, theirs):
+    """The fields differ: report our output's largest |value| (normalised noise stays <= 1)."""
+    return float(np.max(np.abs(ours)))
+
+
+@case("value noise, 1e6 points", "mathutils.noise.noise loop (ours: max |value|)")
+def bench_value_noise(scale):
+    mathutils = mathutils_or_none()
+    if mathutils is None:
+        return None
+    from animtools import noise
+
+    points = noise_points(int(1_000_000 * scale))
+    field = noise.NoiseField()
+
+    def theirs():
+        value, Vector = mathutils.noise.noise, mathutils.Vector
+        return np.array([value(Vector(p)) for p in points])
+
+    return (lambda: field.noise(points, dtype=np.float32)), theirs, noise_range
+
+
+@case("turbulence 6 octaves, 1e6 points", "mathutils.noise.turbulence loop (ours: max normalised)")
+def bench_turbulence(scale):
+    mathutils = mathutils_or_none()
+    if mathutils is None:
+        return None
+    from animtools import noise
+
+    points = noise_points(int(1_000_000 * scale))
+    field = noise.NoiseField()
+
+    def theirs():
+        turbulence, Vector = mathutils.noise.turbulence, mathutils.Vector
+        return np.array([turbulence(Vector(p), 6, False) for p in points])
+
+    return (lambda: field.turbulence(points, 1, 64, dtype=np.float32, normalize=True)), theirs, noise_range
+
+
+@case("turbulence 6 octaves vs FastNoiseLite", "pyfastnoiselite ValueCubic FBm 6 (ours: max normalised)")
+def bench_turbulence_fastnoiselite(scale):
+    try:
+        from pyfastnoiselite.pyfastnoiselite import FastNoiseLite, FractalType, NoiseType
+    except ImportError:
+        return None
+    from animtools import noise
+
+    points = noise_points(int(1_000_000 * scale))
+    coordinates = np.ascontiguousarray(points.T, dtype=np.float32)
+    field = noise.NoiseField()
+    generator = FastNoiseLite(1)
+    generator.noise_type = NoiseType.NoiseType_ValueCubic
+    generator.fractal_type = FractalType.FractalType_FBm
+    generator.fractal_octaves = 6
+    generator.frequency = 1.0
+
+    return ((lambda: field.fractal(points, 6, dtype=np.float32, normalize=True)),
+            (lambda: generator.gen_from_coords(coordinates)), noise_range)
+
+
+@case("noise bake, 100k points x 250 frames", "target 2 s (6 octaves, looping; ours: max |value|)")
+def bench_noise_bake(scale):
+    from animtools import noise
+
+    points = noise_points(int(100_000 * scale))
+    field = noise.NoiseField()
+
+    def ours():
+        values = field.animate(points, np.arange(250.0), octaves=6, speed=0.02, loop_period=250,
+                               dtype=np.float32)
+        return values
+
+    return ours, 2.0, None
+
+
+class Measured:
+    """An anchor timed elsewhere (another process): its seconds and its result."""
+
+    def __init__(self, seconds, result):
+        self.seconds, self.result = seconds, result
+
+
+def run_rtb(task, **arrays):
+    """Robotics Toolbox in its own environment (it needs numpy 2); None when it is absent."""
+    import subprocess
+    import tempfile
+
+    python = Path(__file__).resolve().parent.parent / ".venv" / "rtb" / "bin" / "python"
+    if not python.exists():
+        return None
+    with tempfile.TemporaryDirectory() as folder:
+        source, destination = Path(folder) / "in.npz", Path(folder) / "out.npz"
+        np.savez(source, **arrays)
+        subprocess.run([str(python), str(Path(__file__).with_name("rtb_anchor.py")), task, str(source),
+                        str(destination)], check=True)
+        with np.load(destination) as data:
+            return {key: data[key] for key in data.files}
+
+
+def puma_targets(count, seed=21):
+    """Reachable Puma 560 tool poses from joint values drawn within the limits."""
+    from animtools import kinematics
+
+    chain = kinematics.PRESETS["puma560"]
+    q = np.random.default_rng(seed).uniform(chain.lower, chain.upper, (count, chain.n))
+    return chain, chain.tool_pose(q)
+
+
+@case("forward kinematics, 10k Puma 560 poses", "roboticstoolbox 1.5.0 fkine (own venv)")
+def bench_forward_kinematics(scale):
+    from animtools import kinematics
+
+    chain = kinematics.PRESETS["puma560"]
+    q = np.random.default_rng(20).uniform(-2, 2, (int(10_000 * scale), chain.n))
+    anchor = run_rtb("fkine", robot="puma560", q=q)
+    if anchor is None:
+        return None
+    return (lambda: chain.tool_pose(q)), Measured(float(anchor["seconds"]), anchor["poses"]), largest_difference
+
+
+def ik_summary(chain, targets):
+    def compare(ours, theirs):
+        our_success = sum(r.success for r in ours)
+        misses = [float(np.max(np.abs(chain.tool_pose(r.q) - t))) for r, t in zip(ours, targets) if r.success]
+        return f"ours {our_success}/{len(ours)} (worst {max(misses, default=0):.0e}), theirs {theirs}/{len(ours)}"
+
+    return compare
+
+
+@case("IK, 100 reachable Puma 560 poses", "roboticstoolbox 1.5.0 ikine_LM (own venv; success counts)")
+def bench_inverse_kinematics(scale):
+    from animtools import inverse_kinematics
+
+    chain, targets = puma_targets(max(int(100 * scale), 2))
+    anchor = run_rtb("ikine", robot="puma560", targets=targets)
+    if anchor is None:
+        return None
+    ours = lambda: [inverse_kinematics.solve_ik(chain, t) for t in targets]  # noqa: E731
+    return ours, Measured(float(anchor["seconds"].sum()), int(anchor["success"].sum())), ik_summary(chain, targets)
+
+
+@case("IK, 100 Puma 560 poses vs Blender", "Blender IK constraint from the zero pose (success counts)")
+def bench_inverse_kinematics_blender(scale):
+    if mathutils_or_none() is None:
+        return None
+    import bpy
+    import mathutils
+
+    from animtools import inverse_kinematics, rigging
+
+    chain, targets = puma_targets(max(int(100 * scale), 2))
+    extension_module("operators")
+    bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
+    bpy.ops.animtools.dh_build_armature(source="puma560")
+    armature = bpy.context.active_object
+    dh = armature.animtools_dh
+    goal = bpy.data.objects.new("IK goal", None)
+    bpy.context.scene.collection.objects.link(goal)
+    solver = armature.pose.bones[dh.tool_bone].constraints.new('IK')
+    solver.target, solver.chain_count, solver.use_rotation = goal, chain.n + 1, True
+    bones = [armature.pose.bones[row.bone] for row in dh.joints]
+
+    def theirs():
+        reached = 0
+        for target in targets:
+            for bone in bones:
+                bone.rotation_euler[2] = 0.0
+            # The IK target is the tool bone's frame: bone y along the tool's z.
+            goal.matrix_world = mathutils.Matrix((target @ rigging.TOOL_CORRECTION).tolist())
+            bpy.context.view_layer.update()
+            pose = np.array(armature.pose.bones[dh.tool_bone].matrix) @ rigging.TOOL_CORRECTION.T
+            error = inverse_kinematics.rotation_vector(target[:3, :3] @ pose[:3, :3].T)
+            reached += bool(np.linalg.norm(pose[:3, 3] - target[:3, 3]) < 1e-4 and np.linalg.norm(error) < 1e-3)
+        return reached
+
+    ours = lambda: [inverse_kinematics.solve_ik(chain, t) for t in targets]  # noqa: E731
+    return ours, theirs, ik_summary(chain, targets)
+
+
 def best_time(function, repeat):
     result, best = None, float("inf")
     for _ in range(repeat):
@@ -438,8 +622,13 @@ def main():
             # A target time rather than a competitor: the ratio says how far inside it we are.
             their_time, difference = theirs, "-"
         else:
-            their_time, their_result = best_time(theirs, 1 if "loop" in anchor else options.repeat)
-            difference = f"{compare(our_result, their_result):9.2e}"
+            if isinstance(theirs, Measured):
+                their_time, their_result = theirs.seconds, theirs.result
+            else:
+                their_time, their_result = best_time(theirs, 1 if "loop" in anchor or "Blender" in anchor
+                                                     else options.repeat)
+            difference = compare(our_result, their_result)
+            difference = difference if isinstance(difference, str) else f"{difference:9.2e}"
         ratio = "-" if "accuracy only" in anchor else f"{their_time / our_time:7.2f}"
         print(f"{name:40} {our_time:9.4f} {their_time:9.4f} {ratio:>7}  {difference:>9}  {anchor}", flush=True)
 

@@ -453,3 +453,115 @@ def test_chains_are_immutable():
     moved = chain.replace(base=base)
     base[0, 3] = 5.0  # the chain keeps its own copy
     assert moved.base[0, 3] == 0.0 and moved == chain
+
+
+# --- ball-and-socket joints (B.4.3) and gimbal lock ---------------------------------------
+
+def test_ball_and_socket_joints_are_table_b4_rows():
+    b1, b2, b3 = K.ball_and_socket_joints(a=0.7, alpha=0.3, d=-0.2, name="S",
+                                          limits=[(-1.0, 1.0), (None, 0.5), (-2.0, None)])
+    assert [j.name for j in (b1, b2, b3)] == ["S1", "S2", "S3"]
+    assert all(j.type == "revolute" for j in (b1, b2, b3))
+    # The incoming link, then two zero-length links of 90 degree twist; the
+    # middle joint carries Table B.4's 90 + theta_B2.
+    assert [(j.a, j.alpha, j.d, j.theta) for j in (b1, b2, b3)] == [
+        (0.7, 0.3, -0.2, 0.0), (0.0, math.pi / 2, 0.0, math.pi / 2), (0.0, math.pi / 2, 0.0, 0.0)]
+    assert [(j.min, j.max) for j in (b1, b2, b3)] == [(-1.0, 1.0), (-math.inf, 0.5), (-2.0, math.inf)]
+    with pytest.raises(InvalidInputError, match="three"):
+        K.ball_and_socket_joints(limits=[(0, 1)])
+    with pytest.raises(InvalidInputError, match="three"):
+        K.ball_and_socket_joints(limits=5)
+    with pytest.raises(InvalidInputError, match="name"):
+        K.ball_and_socket_joints(name=3)
+    with pytest.raises(InvalidInputError, match="a must be finite"):
+        K.ball_and_socket_joints(a=math.inf)
+
+
+def test_ball_and_socket_arm_is_unchanged_by_the_refactor():
+    # The table as it was written out by hand before ball_and_socket_joints.
+    half = math.pi / 2
+    by_hand = DHChain((Joint(name="A"), Joint(a=1.5, name="B1"), Joint(alpha=half, theta=half, name="B2"),
+                       Joint(alpha=half, name="B3"), Joint(a=0.8, name="C")),
+                      "modified", tool=trans(x=0.4), name="ball-and-socket arm (Table B.4)")
+    assert K.ball_and_socket_arm(1.5, 0.8, 0.4) == by_hand
+
+
+@given(a=lengths, alpha=angles, d=angles, q=st.lists(angles, min_size=3, max_size=3))
+@SETTINGS
+def test_ball_axes_meet_and_lock_only_when_the_middle_angle_aligns_them(a, alpha, d, q):
+    chain = DHChain(K.ball_and_socket_joints(a=a, alpha=alpha, d=d), "modified", base=rigid(np.random.default_rng(0)))
+    frames = chain.forward(q)
+    # Zero-length links: the three frames share one origin.
+    np.testing.assert_allclose(frames[2:, :3, 3], np.broadcast_to(frames[1, :3, 3], (2, 3)), atol=1e-12)
+    axes = frames[1:, :3, 2]
+    # By hand: z_1 . (z_2 x z_3) = sin(90 deg + q_2) = cos q_2, whatever q_1, q_3.
+    assert np.linalg.det(axes) == pytest.approx(math.cos(q[1]), abs=1e-12)
+    expected_locked = abs(math.cos(q[1])) <= 1e-6
+    assert bool(K.gimbal_locked(chain, q, tolerance=1e-6)) == expected_locked
+    assert int(chain.rotational_rank(q, tolerance=1e-6)) == (2 if expected_locked else 3)
+
+
+def test_middle_offset_is_what_keeps_q_zero_out_of_gimbal_lock():
+    offset = DHChain(K.ball_and_socket_joints(), "modified")
+    plain = DHChain(K.ball_and_socket_joints(middle_offset=0.0), "modified")
+    assert not K.gimbal_locked(offset, np.zeros(3))
+    assert K.gimbal_locked(plain, np.zeros(3))
+    # Without the offset the first and third axes are one line (B.4.3).
+    z = plain.forward(np.zeros(3))[1:, :3, 2]
+    assert abs(z[0] @ z[2]) == pytest.approx(1.0, abs=1e-15)
+    assert int(plain.rotational_rank(np.zeros(3))) == 2
+    # Batched: turning the middle joint a quarter turn swaps the two.
+    q = np.array([[0.0, 0.0, 0.0], [0.3, -math.pi / 2, 1.0], [0.3, math.pi / 2, 1.0]])
+    np.testing.assert_array_equal(K.gimbal_locked(offset, q), [False, True, True])
+    np.testing.assert_array_equal(K.gimbal_locked(plain, q), [True, False, False])
+
+
+def test_gimbal_lock_of_the_ball_inside_the_arm():
+    arm = K.ball_and_socket_arm()
+    ball = ("B1", "B2", "B3")
+    assert not K.gimbal_locked(arm, np.zeros(5), ball)
+    assert K.gimbal_locked(arm, [0.4, 1.0, -math.pi / 2, -0.3, 0.2], ball)
+    assert K.gimbal_locked(arm, [0.4, 1.0, -math.pi / 2, -0.3, 0.2], [1, 2, -2])
+    # At q = 0 the hinge A is parallel to B1 (zero twist between them) and
+    # C to B3 (likewise), while B1 and B3 are perpendicular.
+    z = arm.forward(np.zeros(5))[1:, :3, 2]
+    assert abs(z[0] @ z[1]) == pytest.approx(1.0) and abs(z[3] @ z[4]) == pytest.approx(1.0)
+    assert K.gimbal_locked(arm, np.zeros(5), ["A", "B1"])
+    assert K.gimbal_locked(arm, np.zeros(5), ["B3", "C"])
+    assert not K.gimbal_locked(arm, np.zeros(5), ["A", "B3"])
+    # Over all five joints the rank is at most 3, which counts as full.
+    assert not K.gimbal_locked(arm, np.zeros(5))
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_rotational_rank_against_numpy_matrix_rank(name):
+    chain = PRESETS[name]
+    rng = np.random.default_rng(9)
+    q = random_q(chain, rng, (5,))
+    angular = chain.jacobian(q)[..., 3:, :]
+    np.testing.assert_array_equal(chain.rotational_rank(q), np.linalg.matrix_rank(angular, tol=1e-9))
+    np.testing.assert_array_equal(chain.rotational_rank(q, [0, 1]),
+                                  np.linalg.matrix_rank(angular[..., :2], tol=1e-9))
+
+
+def test_gimbal_lock_of_planar_and_prismatic_selections():
+    planar = PRESETS["planar_3r"]
+    assert K.gimbal_locked(planar, np.array([0.3, 0.2, 0.1]))
+    assert not K.gimbal_locked(planar, np.array([0.3, 0.2, 0.1]), ["B"])
+    stanford = PRESETS["stanford"]
+    q = np.array([0.1, 0.2, 0.5, 0.3, 0.4, 0.5])
+    assert int(stanford.rotational_rank(q, [2])) == 0
+    assert not K.gimbal_locked(stanford, q, [2])  # a slider has no rotation to lose
+    assert not K.gimbal_locked(stanford, q, [0, 1, 2])
+
+
+def test_bad_joint_selections():
+    arm = K.ball_and_socket_arm()
+    for joints, message in ((["X"], "named 'X'"), ([5], "out of range"), ([1, 1], "twice"), ([], "no joint"),
+                            ([True], "names or indices"), ([1.0], "names or indices")):
+        with pytest.raises(InvalidInputError, match=message):
+            K.gimbal_locked(arm, np.zeros(5), joints)
+    with pytest.raises(InvalidInputError, match="tolerance"):
+        arm.rotational_rank(np.zeros(5), tolerance=-1.0)
+    with pytest.raises(InvalidInputError, match="q must have trailing shape"):
+        K.gimbal_locked(arm, np.zeros(4))
