@@ -5,9 +5,9 @@ with numpy (inside Blender it is ``bl_ext.<repo>.animtools.animtools``).
 Arrays are float64 and every function broadcasts over leading dimensions.
 """
 
-from . import (arclength, bounds, dh_axes, easing, errors, geometry, hull, inverse_kinematics, kinematics, linalg, noise,
-               optimize, paths, polytopes, quaternion_splines, quaternions, random_numbers, rigging, splines, tcb,
-               transforms)
+from . import (arclength, bounds, calibration, dh_axes, easing, errors, geometry, hull, inverse_kinematics, kinematics,
+               linalg, linear_program, noise, optimize, paths, polytopes, quaternion_splines, quaternions,
+               random_numbers, rigging, splines, stochastic_search, tcb, transforms, video)
 from .errors import (
     AnimToolsError,
     DegenerateGeometryError,
@@ -22,6 +22,7 @@ __all__ = [
     "SingularMatrixError",
     "arclength",
     "bounds",
+    "calibration",
     "dh_axes",
     "easing",
     "errors",
@@ -30,6 +31,7 @@ __all__ = [
     "inverse_kinematics",
     "kinematics",
     "linalg",
+    "linear_program",
     "noise",
     "optimize",
     "paths",
@@ -39,8 +41,10 @@ __all__ = [
     "random_numbers",
     "rigging",
     "splines",
+    "stochastic_search",
     "tcb",
     "transforms",
+    "video",
 ]
 
 __version__ = "0.1.0"

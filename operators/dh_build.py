@@ -10,9 +10,15 @@ from .dh_table import PRESET_ITEMS
 SOURCE_ITEMS = [('ACTIVE', "Active Armature", "Rebuild the active armature from its DH table")] + PRESET_ITEMS
 
 
-def build_new(context, chain, name):
-    """A new armature object holding ``chain``'s table, built; removed again if building fails."""
+def build_new(context, chain, name, at_origin=False):
+    """A new armature object holding ``chain``'s table, built; removed again if building fails.
+
+    It is placed at the 3D cursor, or at the world origin when the chain's
+    base is already in world coordinates (``at_origin``).
+    """
     ob = dh_rig.new_armature_object(context, name or chain.name or "DH Chain")
+    if at_origin:
+        ob.location = (0.0, 0.0, 0.0)
     try:
         dh_data.fill_table(ob.animtools_dh, chain)
         return dh_rig.build(context, ob, chain)

@@ -38,3 +38,20 @@ bpy_environment() {
     fi
     echo "$venv/bin/python"
 }
+
+# rtb_environment -> prints the python of .venv/rtb (Robotics Toolbox, a
+# benchmark anchor that needs numpy 2 and so cannot share the bpy venvs)
+rtb_environment() {
+    local requirements="$checkout/tests/requirements-rtb.txt"
+    local venv="$checkout/.venv/rtb"
+    if [ ! -x "$venv/bin/python" ] || ! cmp -s "$requirements" "$venv/requirements.txt"; then
+        local python
+        python="$(find_python311)" || return 1
+        echo "Creating $venv (Robotics Toolbox, pinned)" >&2
+        rm -rf "$venv"
+        "$python" -m venv "$venv" || return 1
+        "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements" >&2 || return 1
+        cp "$requirements" "$venv/requirements.txt"
+    fi
+    echo "$venv/bin/python"
+}

@@ -305,3 +305,38 @@ def test_bake_ik_follows_an_animated_target_and_reports_unreachable_frames(core,
     assert 12 not in keyed and {1, 10} <= keyed
 
 
+
+
+def test_from_axes_turns_about_the_empties_z_axes(core, make_empty):
+    chain = core.kinematics.PRESETS["puma560"]
+    points, directions = core.dh_axes.joint_axes(chain)
+    import mathutils
+
+    for i, (point, direction) in enumerate(zip(points, directions)):
+        rotation = mathutils.Vector(direction.tolist()).to_track_quat('Z', 'Y').to_euler()
+        make_empty(f"Axis{i}", location=tuple(point), rotation=tuple(rotation))
+    make_empty("Hand", location=tuple(chain.tool_pose(np.zeros(6))[:3, 3]))
+    bpy.context.view_layer.update()
+    assert bpy.ops.animtools.dh_from_axes(objects=",".join(f"Axis{i}" for i in range(6)), tool="Hand") == {'FINISHED'}
+    ob = bpy.context.active_object
+    assert [row.name for row in ob.animtools_dh.joints] == [f"Axis{i}" for i in range(6)]
+    q = random_q(chain, np.random.default_rng(4))
+    set_joints(q)
+    built = chain_of(core, ob)
+    got_points, got_directions = core.dh_axes.joint_axes(built, q)
+    want_points, want_directions = core.dh_axes.joint_axes(chain, q)
+    np.testing.assert_allclose(got_directions, want_directions, atol=1e-6)
+    # Same lines: the offset between the points lies along the axis.
+    offsets = got_points - want_points
+    np.testing.assert_allclose(np.cross(offsets, want_directions), 0.0, atol=1e-6)
+    np.testing.assert_allclose(tool_world(ob)[:3, 3], chain.tool_pose(q)[:3, 3], atol=1e-5)
+
+
+def test_from_axes_refuses_bad_types_and_no_axes(make_empty):
+    make_empty("Only")
+    with pytest.raises(RuntimeError, match="one letter R"):
+        bpy.ops.animtools.dh_from_axes(objects="Only", types="RX")
+    bpy.data.objects.remove(bpy.data.objects["Only"])
+    with pytest.raises(RuntimeError, match="Select \\(or name\\) the empties"):
+        bpy.ops.animtools.dh_from_axes()
+    assert not bpy.data.armatures
