@@ -5,14 +5,16 @@ with numpy (inside Blender it is ``bl_ext.<repo>.animtools.animtools``).
 Arrays are float64 and every function broadcasts over leading dimensions.
 """
 
-from . import (arclength, bounds, calibration, dh_axes, easing, errors, geometry, hull, inverse_kinematics, kinematics,
-               linalg, linear_program, noise, optimize, paths, polytopes, quaternion_splines, quaternions,
-               random_numbers, rigging, splines, stochastic_search, tcb, transforms, video)
+from . import (arclength, bounds, calibration, dh_axes, dynamics, easing, errors, geometry, hull, integrators,
+               inverse_kinematics, kinematics, linalg, linear_program, noise, noise_animation, optimize, paths, pc2,
+               physics, polytopes, quaternion_splines, quaternions, random_numbers, rigging, splines,
+               stochastic_search, tcb, transforms, video)
 from .errors import (
     AnimToolsError,
     DegenerateGeometryError,
     InvalidInputError,
     SingularMatrixError,
+    UnstableIntegrationError,
 )
 
 __all__ = [
@@ -20,21 +22,27 @@ __all__ = [
     "DegenerateGeometryError",
     "InvalidInputError",
     "SingularMatrixError",
+    "UnstableIntegrationError",
     "arclength",
     "bounds",
     "calibration",
     "dh_axes",
+    "dynamics",
     "easing",
     "errors",
     "geometry",
     "hull",
+    "integrators",
     "inverse_kinematics",
     "kinematics",
     "linalg",
     "linear_program",
     "noise",
+    "noise_animation",
     "optimize",
     "paths",
+    "pc2",
+    "physics",
     "polytopes",
     "quaternion_splines",
     "quaternions",

@@ -34,3 +34,18 @@ class DegenerateGeometryError(AnimToolsError, ValueError):
     Raised for a zero-length vector or axis, a zero-area polygon, or a concave
     polygon where only convex ones are defined.
     """
+
+
+class UnstableIntegrationError(AnimToolsError, ArithmeticError):
+    """A time integration blew up: its state stopped being finite, its energy
+    grew although nothing feeds energy in, or an implicit step's Newton
+    iteration failed to converge.
+
+    ``time`` is the simulated time at which it was detected and ``step`` the
+    step size in use, so a caller can suggest a smaller one.
+    """
+
+    def __init__(self, message, time=None, step=None):
+        super().__init__(message)
+        self.time = time
+        self.step = step
