@@ -31,11 +31,16 @@ amplitudes), so normalised outputs are guaranteed to lie in [-1, 1]
 largest |noise| measured on 10^7 random points of the default field is
 about 1.33 (bound 1.94).
 
-Speed: points are processed in blocks of 16k, split over a few threads
-(numpy releases the GIL inside its loops).  The hash chain is factored: one
-gather of a packed row gives PERM at the 4 z-neighbours, 4 more give the 16
-(y, z) partial hashes, and 16 row gathers give the 64 lattice values,
-because the 4 x-neighbours of a lattice row are consecutive table entries.
+Speed: points are processed in blocks of 8k, split over a few threads
+(numpy releases the GIL in its loops), with planar (point axis last)
+arrays so that every numpy inner loop runs over the block.  The hash chain
+is factored through a 259 x 259 table of PERM(y + PERM(z)): the 16 partial
+hashes of a point's lattice columns are 16 gathers at constant offsets from
+one index.  Each lattice row (four consecutive x-neighbours) is stored as
+the four coefficients of its spline segment, so one 16-byte (float32) or
+32-byte (float64) gather per row and a polynomial in u evaluate the x pass;
+y and z then use the product weights wz_k wy_j.  Periodic lattices take a
+general (slower) gather path.
 """
 
 import math
@@ -75,7 +80,7 @@ BOOK_PERMUTATION.setflags(write=False)
 # Lattice coordinates are converted to int32; beyond 2^31 cells there is no
 # fractional part left in float32 anyway (and little in float64).
 _LATTICE_LIMIT = 2.0 ** 31
-_BLOCK = 1 << 14
+_BLOCK = 1 << 13
 _THREADS = max(1, min(4, os.cpu_count() or 1))
 _executor = None
 
@@ -108,6 +113,34 @@ def catmull_rom_weights(u):
     w[..., 1] = u2 * (1.5 * u - 2.5) + 1.0
     w[..., 2] = u * ((2.0 - 1.5 * u) * u + 0.5)
     w[..., 3] = u2 * (0.5 * u - 0.5)
+    return w
+
+
+def _planar_weights(u):
+    """:func:`catmull_rom_weights` of a 1-D array, stacked first: (4, n), same arithmetic."""
+    w = np.empty((4,) + u.shape, dtype=u.dtype)
+    u2 = u * u
+    # w0 = u ((1 - u/2) u - 1/2), as in catmull_rom_weights.
+    np.multiply(u, u.dtype.type(0.5), out=w[0])
+    np.subtract(u.dtype.type(1.0), w[0], out=w[0])
+    w[0] *= u
+    w[0] -= u.dtype.type(0.5)
+    w[0] *= u
+    # w1 = u^2 (1.5 u - 2.5) + 1
+    np.multiply(u, u.dtype.type(1.5), out=w[1])
+    w[1] -= u.dtype.type(2.5)
+    w[1] *= u2
+    w[1] += u.dtype.type(1.0)
+    # w2 = u ((2 - 1.5 u) u + 0.5)
+    np.multiply(u, u.dtype.type(1.5), out=w[2])
+    np.subtract(u.dtype.type(2.0), w[2], out=w[2])
+    w[2] *= u
+    w[2] += u.dtype.type(0.5)
+    w[2] *= u
+    # w3 = u^2 (0.5 u - 0.5)
+    np.multiply(u, u.dtype.type(0.5), out=w[3])
+    w[3] -= u.dtype.type(0.5)
+    w[3] *= u2
     return w
 
 
@@ -223,19 +256,27 @@ class NoiseField:
 
     def _build_tables(self):
         p = self.permutation
-        n = np.arange(1024)
-        # rows[n] packs PERM(n - 1), PERM(n), PERM(n + 1), PERM(n + 2) as int16:
-        # one gather yields the four neighbours the spline needs.
-        rows = np.stack([p[(n + d) & TABMASK] for d in (-1, 0, 1, 2)], axis=1).astype(np.int16)
-        self._rows = np.ascontiguousarray(rows).view(np.int64)[:, 0]
         self._perm16 = p.astype(np.int16)
         lattice = self.values[:, p]  # value at hash h is values[PERM(h)]
-        m = np.arange(512)
-        self._value_rows = {
-            dtype: [np.ascontiguousarray(np.stack([lattice[c][(m + d) & TABMASK] for d in (-1, 0, 1, 2)], axis=1)
-                                         .astype(dtype)) for c in range(3)]
-            for dtype in (np.dtype(np.float32), np.dtype(np.float64))}
         self._lattice = {np.dtype(np.float32): lattice.astype(np.float32), np.dtype(np.float64): lattice}
+        # _hash2[(z + 1) * 259 + y + 1] = PERM(y + PERM(z)) for z, y in -1 .. 257
+        # (intp): the 16 partial hashes of a point's lattice columns are 16
+        # gathers at constant offsets from one base index.
+        z = np.arange(-1, TABSIZE + 2)[:, None]
+        y = np.arange(-1, TABSIZE + 2)[None, :]
+        self._hash2 = np.ascontiguousarray(p[(y + p[z & TABMASK]) & TABMASK].astype(np.intp)).reshape(-1)
+        # _coefficients[dtype][c][m] holds (c0, c1, c2, c3) of B.6.1's spline over
+        # the lattice row L[m - 1 .. m + 2] (m = ix + hash, 0 .. 511), so that the
+        # x pass is a Horner evaluation of one gathered 16- or 32-byte row.
+        m = np.arange(2 * TABSIZE)
+        knots = np.stack([lattice[:, (m + d) & TABMASK] for d in (-1, 0, 1, 2)], axis=-1)  # (3, 512, 4)
+        k0, k1, k2, k3 = (knots[..., i] for i in range(4))
+        coefficients = np.stack([k1, -0.5 * k0 + 0.5 * k2, k0 - 2.5 * k1 + 2.0 * k2 - 0.5 * k3,
+                                 -0.5 * k0 + 1.5 * k1 - 1.5 * k2 + 0.5 * k3], axis=-1)
+        self._coefficients = {}
+        for dtype, row in ((np.dtype(np.float32), np.complex128), (np.dtype(np.float64), np.dtype("V32"))):
+            table = np.ascontiguousarray(coefficients.astype(dtype))
+            self._coefficients[dtype] = [table[c].view(row)[:, 0] for c in range(3)]
 
     def __repr__(self):
         return f"NoiseField(seed={self.seed})"
@@ -258,52 +299,88 @@ class NoiseField:
 
     # ----- the kernel -------------------------------------------------------
 
-    def _block(self, q, h, components, periods, out):
-        """Noise of one block of 3-D lattice coordinates ``q`` (n, 3) into ``out``.
+    def _block(self, qt, h, components, periods, out):
+        """Noise of one block of planar 3-D lattice coordinates ``qt`` (3, n) into ``out``.
 
-        ``h`` is None, an int or an int16 array (n,): the hash of the time
+        ``h`` is None, an int or an int array (n,): the hash of the time
         lattice index, added in front of PERM(iz).  ``out`` is (n,) for one
         component or (n, c).
         """
-        dtype = q.dtype
-        n = q.shape[0]
-        # Planar (3, n) coordinates keep every later index operation contiguous.
-        qt = np.ascontiguousarray(q.T)
+        if periods is not None:
+            return self._block_periodic(qt, h, components, periods, out)
+        dtype = qt.dtype
+        n = qt.shape[1]
+        cell = np.floor(qt)
+        index = cell.astype(np.intp)
+        u = np.subtract(qt, cell, out=cell)
+        index &= TABMASK
+        ix, iy, iz = index
+        if h is not None:
+            iz += h
+            iz &= TABMASK
+        width = TABSIZE + 3
+        base = iz * width
+        base += iy
+        # Every array below keeps the point axis last (or the point and knot axes
+        # together), so numpy's inner loops run over the block, not over four knots.
+        # m[k, j] = ix + PERM(iy + j - 1 + PERM(iz + k - 1)), the coefficient row.
+        m = np.empty((4, 4, n), dtype=np.intp)
+        for k in range(4):
+            for j in range(4):
+                np.take(self._hash2[k * width + j:], base, out=m[k, j], mode="clip")
+        m += ix
+        wy = _planar_weights(u[1])
+        wz = _planar_weights(u[2])
+        wyz = np.multiply(wz[:, None, :], wy[None, :, :])  # (k, j, n)
+        # Powers (1, u, u^2, u^3) of the x fraction, interleaved like the rows.
+        powers = np.empty((n, 4), dtype=dtype)
+        powers[:, 0] = 1.0
+        powers[:, 1] = u[0]
+        np.multiply(u[0], u[0], out=powers[:, 2])
+        np.multiply(powers[:, 2], u[0], out=powers[:, 3])
+        r = np.empty((4, 4, n), dtype=dtype)
+        s = np.empty((4, n), dtype=dtype)
+        complex_type = np.complex64 if dtype == np.float32 else np.complex128
+        z = np.empty((4, 4, n), dtype=complex_type)
+        for component in range(components):
+            rows = np.take(self._coefficients[dtype][component], m, mode="clip")
+            c = rows.view(dtype).reshape(4, 4, n, 4)
+            # x: (c0 + c2 u^2) + (c1 u + c3 u^3) for all 16 (j, k) rows at once;
+            # the pairs are added as complex numbers (contiguous, vectorised).
+            c *= powers
+            pairs = c.view(complex_type).reshape(4, 4, n, 2)
+            np.add(pairs[..., 0], pairs[..., 1], out=z)
+            np.add(z.real, z.imag, out=r)
+            # Then y and z together: sum over (k, j) of wz_k wy_j r_kj.
+            r *= wyz
+            np.add(r[0], r[1], out=s)
+            s += r[2]
+            s += r[3]
+            target = out if out.ndim == 1 else out[:, component]
+            np.add(s[0], s[1], out=target)
+            target += s[2]
+            target += s[3]
+
+    def _block_periodic(self, qt, h, components, periods, out):
+        """:meth:`_block` with lattice indices wrapped modulo per-axis periods (general gathers)."""
+        dtype = qt.dtype
+        n = qt.shape[1]
         cell = np.floor(qt)
         u = qt - cell
         index = cell.astype(np.int32)
-        if periods is None:
-            index &= TABMASK
-            i16 = index.astype(np.int16)
-            iz = i16[2] if h is None else i16[2] + np.asarray(h, dtype=np.int16)
-            # int16 throughout: same-type integer arithmetic, no casting passes.
-            a = self._rows[iz].view(np.int16).reshape(n, 4)
-            a += i16[1, :, None]
-            b = self._rows[a].view(np.int16).reshape(n, 4, 4)
-            b += i16[0, :, None, None]
-            c = b.astype(np.intp)
-            gather = None
-        else:
-            offsets = np.arange(-1, 3)
-            axis = []
-            for d, period in enumerate(periods):
-                k = index[d, :, None].astype(np.int64) + offsets
-                axis.append((k % period if period is not None else k) & TABMASK)
-            p = self.permutation
-            hz = 0 if h is None else np.asarray(h, dtype=np.int64).reshape(-1, 1)
-            a = p[(axis[2] + hz) & TABMASK]                                   # [n, k]
-            b = p[(axis[1][:, None, :] + a[:, :, None]) & TABMASK]          # [n, k, j]
-            c = (axis[0][:, None, None, :] + b[..., None]) & TABMASK         # [n, k, j, i]
-            gather = c
+        offsets = np.arange(-1, 3)
+        axis = []
+        for d, period in enumerate(periods):
+            k = index[d, :, None].astype(np.int64) + offsets
+            axis.append((k % period if period is not None else k) & TABMASK)
+        p = self.permutation
+        hz = 0 if h is None else np.asarray(h, dtype=np.int64).reshape(-1, 1)
+        a = p[(axis[2] + hz) & TABMASK]                                   # [n, k]
+        b = p[(axis[1][:, None, :] + a[:, :, None]) & TABMASK]          # [n, k, j]
+        gather = (axis[0][:, None, None, :] + b[..., None]) & TABMASK    # [n, k, j, i]
         w = catmull_rom_weights(u)  # (3, n, 4)
         for component in range(components):
-            if gather is not None:
-                v = self._lattice[dtype][component][gather]
-            elif dtype == np.float32:
-                # A row of four float32 is one 16-byte complex128: a plain 1-D gather.
-                v = self._value_rows[dtype][component].view(np.complex128)[:, 0][c].view(np.float32)
-            else:
-                v = np.take(self._value_rows[dtype][component], c, axis=0)  # [n, k, j, i]
+            v = self._lattice[dtype][component][gather]
             # Separable spline: x, then y, then z (the listing's order).
             r = np.matmul(v.reshape(n, 16, 4), w[0][:, :, None]).reshape(n, 4, 4)
             r = np.matmul(r, w[1][:, :, None])[..., 0]
@@ -334,21 +411,28 @@ class NoiseField:
         time_period = None if periods is None or dims == 3 else periods[3]
 
         def run(block):
-            p = flat[block].astype(dtype)
-            total = None
-            scratch = np.empty((p.shape[0],) + out.shape[1:], dtype=dtype)
-            for f, a in zip(frequencies, amplitudes):
-                q = p * dtype.type(f) if f != 1.0 else p
-                if dims == 3:
-                    self._block(q[:, :3], None, components, spatial, scratch)
-                    term = scratch
+            # Planar (dims, n) coordinates keep every later index operation contiguous.
+            p = np.ascontiguousarray(flat[block].T, dtype=dtype)
+            total = out[block]
+            scratch = np.empty((p.shape[1],) + out.shape[1:], dtype=dtype)
+            buffer = np.empty_like(p)
+            for o, (f, a) in enumerate(zip(frequencies, amplitudes)):
+                if f != 1.0:
+                    q = np.multiply(p, dtype.type(f), out=buffer)
                 else:
-                    term = self._time_block(q, components, spatial, time_period, scratch)
+                    q = p
+                if dims == 3:
+                    self._block(q, None, components, spatial, scratch)
+                else:
+                    self._time_block(q, components, spatial, time_period, scratch)
                 if absolute:
-                    term = np.abs(term)
-                term = term * dtype.type(a) if a != 1.0 else term.copy()
-                total = term if total is None else np.add(total, term, out=total)
-            out[block] = total
+                    np.abs(scratch, out=scratch)
+                if a != 1.0:
+                    scratch *= dtype.type(a)
+                if o == 0:
+                    total[...] = scratch
+                else:
+                    total += scratch
 
         _map(run, count)
         if normalize:
@@ -356,23 +440,26 @@ class NoiseField:
         return out.reshape(shape)[()]
 
     def _time_block(self, q, components, spatial, time_period, scratch):
-        """4-D noise of one block: 3-D noise on the four time slices, then the t spline."""
-        t = q[:, 3]
+        """4-D noise of one planar block (4, n) into ``scratch``: 3-D noise on four time slices, then the t spline."""
+        t = q[3]
         cell = np.floor(t)
         wt = catmull_rom_weights(t - cell)
         it = cell.astype(np.int64)
         slice_values = np.empty_like(scratch)
-        total = None
+        spatial_q = q[:3]
         for l in range(4):
             k = it + (l - 1)
             if time_period is not None:
                 k = k % time_period
-            h = self._perm16[k & TABMASK]
-            self._block(q[:, :3], h, components, spatial, slice_values)
+            h = self.permutation[k & TABMASK]
+            self._block(spatial_q, h, components, spatial, slice_values)
             weight = wt[:, l] if slice_values.ndim == 1 else wt[:, l, None]
-            term = slice_values * weight
-            total = term if total is None else np.add(total, term, out=total)
-        return total
+            if l == 0:
+                np.multiply(slice_values, weight, out=scratch)
+            else:
+                slice_values *= weight
+                scratch += slice_values
+        return scratch
 
     # ----- public evaluation -------------------------------------------------
 
@@ -486,6 +573,8 @@ class NoiseField:
         scale = (dtype.type(1.0 / (self.bound(4, components) * sum(r[1] for r in rates)))
                  if normalize else None)
         caches = [dict() for _ in rates]
+        term = np.empty((flat.shape[0],) + shape[len(points.shape) - 1:], dtype=dtype)
+        value = np.empty_like(term)
         for index, frame in enumerate(frame_values):
             total = None
             for o, (f, a, _, period) in enumerate(rates):
@@ -497,17 +586,21 @@ class NoiseField:
                 for key in list(cache):
                     if key not in needed:
                         del cache[key]
-                value = None
                 for l, key in enumerate(needed):
                     if key not in cache:
                         cache[key] = self._slice(flat, f, key, components, dtype)
-                    term = cache[key] * weights[l]
-                    value = term if value is None else np.add(value, term, out=value)
+                    if l == 0:
+                        value = np.multiply(cache[key], weights[l], out=value if total is not None else None)
+                    else:
+                        value += np.multiply(cache[key], weights[l], out=term)
                 if absolute:
-                    value = np.abs(value)
+                    np.abs(value, out=value)
                 if a != 1.0:
                     value *= dtype.type(a)
-                total = value if total is None else np.add(total, value, out=total)
+                if total is None:
+                    total, value = value, None
+                else:
+                    total += value
             if scale is not None:
                 total *= scale
             yield float(frame), total.reshape(shape)
@@ -523,8 +616,10 @@ class NoiseField:
         f = dtype.type(frequency)
 
         def run(block):
-            p = flat[block].astype(dtype)
-            self._block(p * f if frequency != 1.0 else p, h, components, None, out[block])
+            p = np.ascontiguousarray(flat[block].T, dtype=dtype)
+            if frequency != 1.0:
+                p *= f
+            self._block(p, h, components, None, out[block])
 
         _map(run, flat.shape[0])
         return out

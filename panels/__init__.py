@@ -3,4 +3,4 @@
 
 import bpy
 
-register, unregister = bpy.utils.register_submodule_factory(__name__, ("preferences", "view3d", "kinematics", "graph_editor"))
+register, unregister = bpy.utils.register_submodule_factory(__name__, ("preferences", "view3d", "kinematics", "noise", "graph_editor", "physics", "camera"))

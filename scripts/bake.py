@@ -11,9 +11,18 @@ or a failed bake exit non-zero with a message; nothing is saved then.
 Commands:
     slerp    key an object's rotation turning to a target's orientation (B.3.4)
     path     build a spline path through objects and key an object along it (B.5, B.8.1)
+    noise    bake noise displacement of meshes to PC2 caches or shape keys (B.6)
+    ik       bake a DH armature's inverse kinematics to a target over a range (B.4, B.1.2)
+
+A noise bake takes its settings from ``--spec spec.json`` (an object whose
+keys are the operator's properties, e.g. {"amplitude": 0.05, "octaves": 6,
+"objects": ["Rock", "Tree"]}; "objects": "*" means every mesh) and from
+command-line options, which win.  Several .blend files bake in parallel as
+separate processes: every cache path is per object and per file.
 """
 
 import argparse
+import json
 import os
 import sys
 from pathlib import Path
@@ -59,6 +68,55 @@ def bake_path(options):
     return f"keyed {options.animate!r} along a {options.kind} path over frames {options.start}-{options.end}"
 
 
+NOISE_OPTIONS = ("amplitude", "frequency", "octaves", "mode", "seed", "speed", "loop_period", "frame_start",
+                 "frame_end", "direction", "space", "vertex_group", "output", "filepath")
+
+
+def noise_spec(options):
+    spec = {}
+    if options.spec is not None:
+        try:
+            spec = json.loads(options.spec.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as error:
+            raise BakeError(f"cannot read spec {options.spec}: {error}") from None
+        if not isinstance(spec, dict):
+            raise BakeError(f"spec {options.spec} must hold a JSON object")
+    for key in NOISE_OPTIONS + ("objects",):
+        value = getattr(options, key, None)
+        if value is not None:
+            spec[key] = value
+    unknown = set(spec) - set(NOISE_OPTIONS) - {"objects"}
+    if unknown:
+        raise BakeError(f"unknown noise setting(s) {sorted(unknown)}; known: {['objects', *NOISE_OPTIONS]}")
+    return spec
+
+
+def bake_noise(options):
+    spec = noise_spec(options)
+    objects = spec.pop("objects", "*")
+    if objects == "*":
+        names = [ob.name for ob in bpy.data.objects if ob.type == 'MESH']
+    else:
+        names = [n.strip() for n in objects.split(",")] if isinstance(objects, str) else list(objects)
+    if not names:
+        raise BakeError(f"no meshes to bake in {bpy.data.filepath or 'the scene'}")
+    missing = [name for name in names if name not in bpy.data.objects]
+    if missing:
+        raise BakeError(f"no object named {', '.join(map(repr, missing))} in {bpy.data.filepath or 'the scene'}")
+    run_operator(bpy.ops.animtools.bake_noise_displacement, objects=",".join(names), **spec)
+    return f"baked noise on {len(names)} mesh(es)"
+
+
+def bake_ik(options):
+    for name in (options.armature, options.target):
+        if name not in bpy.data.objects:
+            raise BakeError(f"no object named {name!r} in {bpy.data.filepath or 'the scene'}")
+    bpy.context.view_layer.objects.active = bpy.data.objects[options.armature]
+    run_operator(bpy.ops.animtools.dh_solve_ik, target=options.target, bake=True, frame_start=options.start,
+                 frame_end=options.end, orientation=not options.position_only)
+    return f"keyed the joints of {options.armature!r} reaching {options.target!r} over {options.start}-{options.end}"
+
+
 def parser():
     root = argparse.ArgumentParser(prog="bake.py", description=__doc__,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -88,6 +146,33 @@ def parser():
     path.add_argument("--ease-out", type=float, default=0.2)
     path.add_argument("--follow", action="store_true", help="also key rotation along the tangent")
     path.set_defaults(bake=bake_path)
+
+    noise = commands.add_parser("noise", help="bake noise displacement of meshes (PC2 caches or shape keys)")
+    noise.add_argument("--spec", type=Path, help="JSON object of settings (operator property names)")
+    noise.add_argument("--objects", help="comma-separated meshes, or * for every mesh (default *)")
+    noise.add_argument("--amplitude", type=float)
+    noise.add_argument("--frequency", type=float)
+    noise.add_argument("--octaves", type=int)
+    noise.add_argument("--mode", choices=["NOISE", "TURBULENCE", "FRACTAL"])
+    noise.add_argument("--seed", type=int)
+    noise.add_argument("--speed", type=float)
+    noise.add_argument("--loop-period", dest="loop_period", type=int, help="frames (0: no loop)")
+    noise.add_argument("--start", dest="frame_start", type=int)
+    noise.add_argument("--end", dest="frame_end", type=int)
+    noise.add_argument("--direction", choices=["NORMAL", "X", "Y", "Z", "VECTOR"])
+    noise.add_argument("--space", choices=["OBJECT", "WORLD"])
+    noise.add_argument("--vertex-group", dest="vertex_group")
+    noise.add_argument("--output-kind", dest="output", choices=["PC2", "SHAPE_KEYS"])
+    noise.add_argument("--cache", dest="filepath", help="PC2 path; {object} is the object's name, // the .blend's folder")
+    noise.set_defaults(bake=bake_noise)
+
+    ik = commands.add_parser("ik", help="key a DH armature's joints reaching a target over a range")
+    ik.add_argument("--armature", required=True)
+    ik.add_argument("--target", required=True)
+    ik.add_argument("--start", type=int, default=1)
+    ik.add_argument("--end", type=int, required=True)
+    ik.add_argument("--position-only", action="store_true", help="reach the position, ignore orientation")
+    ik.set_defaults(bake=bake_ik)
     return root
 
 

@@ -242,6 +242,64 @@ def showcase_bounds(scene):
     label("hull, box, sphere, B.2.10", (0.0, -4.6, 0.0), group)
 
 
+def showcase_kinematics(scene):
+    """B.4 + B.1.2: a Puma 560 rigged from its DH table, posed by IK onto a target."""
+    group = bpy.data.collections.new("Kinematics")
+    scene.collection.children.link(group)
+    bpy.ops.animtools.dh_build_armature(source="puma560")
+    arm = bpy.context.active_object
+    for collection in list(arm.users_collection):
+        collection.objects.unlink(arm)
+    group.objects.link(arm)
+    arm.location, arm.scale = (-6.8, 2.8, 0.0), (3.5, 3.5, 3.5)
+    target = link(bpy.data.objects.new("IK target", None), group)
+    target.location = (-5.8, 1.8, 1.4)
+    target.rotation_euler = (math.radians(180), 0.0, 0.0)
+    bpy.context.view_layer.update()
+    bpy.context.view_layer.objects.active = arm
+    bpy.ops.animtools.dh_solve_ik(target=target.name)
+    bpy.context.view_layer.update()
+    steel = material("Robot", (0.9, 0.55, 0.1))
+    for bone in arm.pose.bones:
+        start, end = arm.matrix_world @ bone.head, arm.matrix_world @ bone.tail
+        link_rod = rod(f"Link {bone.name}", start, end, 0.12, steel, group)
+        link_rod.parent, link_rod.parent_type, link_rod.parent_bone = arm, 'BONE', bone.name
+        link_rod.matrix_world = link_rod.matrix_world.copy()
+    goal = add_primitive(bpy.ops.mesh.primitive_uv_sphere_add, group, material("IK goal", (0.9, 0.1, 0.1), 0.6),
+                         radius=0.12, location=target.location)
+    goal.name = "IK goal marker"
+    label("DH Puma 560 + IK, B.4", (-6.6, 0.4, 0.0), group)
+
+
+def showcase_noise(scene, cache_folder):
+    """B.6: a sphere displaced by looping fractal noise, baked to a PC2 point cache."""
+    group = bpy.data.collections.new("Noise")
+    scene.collection.children.link(group)
+    blob = add_primitive(bpy.ops.mesh.primitive_ico_sphere_add, group, material("Noise blob", (0.3, 0.6, 0.9)),
+                         subdivisions=5, radius=1.1, location=(8.0, 2.5, 1.3))
+    blob.name = "Noise blob"
+    bpy.ops.object.shade_smooth()
+    cache = cache_folder / "noise_blob.pc2"
+    bpy.ops.animtools.bake_noise_displacement(objects=blob.name, filepath=str(cache), amplitude=0.9, frequency=1.2,
+                                              octaves=5, mode='FRACTAL', seed=1986, speed=0.04, loop_period=48,
+                                              frame_start=1, frame_end=48)
+    label("noise bake, B.6", (8.0, 0.6, 0.0), group)
+
+
+def showcase_dynamics(scene):
+    """B.7 + B.8.3: a ball thrown onto the floor, bouncing under leapfrog integration."""
+    group = bpy.data.collections.new("Dynamics")
+    scene.collection.children.link(group)
+    ball = add_primitive(bpy.ops.mesh.primitive_uv_sphere_add, group, material("Ball", (0.95, 0.8, 0.1)),
+                         radius=0.2, location=(-1.2, 10.0, 2.4))
+    ball.name = "Bouncing ball"
+    bpy.ops.animtools.bake_dynamics(objects=ball.name, use_scene_range=False, frame_start=1, frame_end=60,
+                                    method='leapfrog', substeps=20, velocity=(2.2, 0.0, 0.0), restitution=0.7,
+                                    friction=0.2, ground_height=0.2)
+    trail("Ball at", ball, range(1, 61, 2), 0.06, material("Ball trail", (0.95, 0.8, 0.1), 0.3), group)
+    label("leapfrog bounce, B.8.3", (1.0, 9.0, 0.0), group)
+
+
 def configure_render(scene, samples, resolution):
     scene.render.engine = 'CYCLES'
     scene.cycles.device = 'CPU'
@@ -269,6 +327,11 @@ def main():
     showcase_tcb(scene)
     showcase_spline_path(scene)
     showcase_bounds(scene)
+    showcase_kinematics(scene)
+    showcase_dynamics(scene)
+    options.output_dir.mkdir(parents=True, exist_ok=True)
+    showcase_noise(scene, options.output_dir)
+    scene.frame_set(12)
     configure_render(scene, options.samples, options.resolution)
 
     options.output_dir.mkdir(parents=True, exist_ok=True)

@@ -5,6 +5,7 @@ import subprocess
 from pathlib import Path
 
 import bpy
+import numpy as np
 import pytest
 
 import blender_session
@@ -82,3 +83,74 @@ def test_path_bake_keys_the_object_along_the_spline(tmp_path, make_empty):
     bpy.context.scene.frame_set(24)
     assert tuple(runner.matrix_world.translation) == pytest.approx((0.0, 4.0, 2.0), abs=1e-5)
     assert any(ob.name.startswith("Path") for ob in bpy.data.objects)
+
+
+def noise_scene(folder, name):
+    import bmesh
+
+    shape = bmesh.new()
+    bmesh.ops.create_icosphere(shape, subdivisions=2, radius=1.0)
+    mesh = bpy.data.meshes.new("Rock")
+    shape.to_mesh(mesh)
+    shape.free()
+    bpy.context.scene.collection.objects.link(bpy.data.objects.new("Rock", mesh))
+    path = folder / f"{name}.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    return path
+
+
+def test_noise_bakes_run_in_parallel_and_play_back_from_their_caches(tmp_path, core):
+    import json
+
+    spec = tmp_path / "spec.json"
+    spec.write_text(json.dumps({"amplitude": 0.05, "octaves": 3, "loop_period": 12, "objects": "*"}))
+    files = [noise_scene(tmp_path, "shot_a"), noise_scene(tmp_path, "shot_b")]
+    processes = [subprocess.Popen(blender_session.blender_command(
+        BAKE, "--blend", str(path), "noise", "--spec", str(spec), "--seed", str(index), "--start", "1",
+        "--end", "12", "--cache", f"//cache/{path.stem}_{{object}}.pc2"), stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True) for index, path in enumerate(files)]
+    for process in processes:
+        _, stderr = process.communicate(timeout=300)
+        assert process.returncode == 0, stderr
+    caches = [tmp_path / "cache" / f"{path.stem}_Rock.pc2" for path in files]
+    samples = [core.pc2.read_pc2(cache)[2] for cache in caches]
+    assert samples[0].shape == (12, 42, 3) and not np.array_equal(samples[0], samples[1])
+    bpy.ops.wm.open_mainfile(filepath=str(files[1]))
+    rock = bpy.data.objects["Rock"]
+    assert rock.modifiers["AnimTools Noise Cache"].filepath == "//cache/shot_b_Rock.pc2"
+    bpy.context.scene.frame_set(5)
+    evaluated = rock.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
+    played = np.array([v.co[:] for v in evaluated.vertices], dtype=np.float32)
+    np.testing.assert_array_equal(played, samples[1][4])
+
+
+def test_noise_bake_refuses_unknown_settings(tmp_path):
+    path = noise_scene(tmp_path, "shot")
+    original = path.read_bytes()
+    spec = tmp_path / "spec.json"
+    spec.write_text('{"amplitud": 0.1}')
+    result = bake("--blend", path, "noise", "--spec", spec)
+    assert result.returncode == 1 and "unknown noise setting" in result.stderr
+    result = bake("--blend", path, "noise", "--objects", "Rock", "--start", "5", "--end", "5")
+    assert result.returncode == 1 and "must come after" in result.stderr
+    assert path.read_bytes() == original and not (tmp_path / "noise").exists()
+
+
+def test_ik_bake_keys_a_dh_armature(tmp_path, core):
+    import mathutils
+
+    bpy.ops.animtools.dh_build_armature(source="puma560")
+    chain = core.kinematics.PRESETS["puma560"]
+    goal = bpy.data.objects.new("Goal", None)
+    bpy.context.scene.collection.objects.link(goal)
+    pose = chain.tool_pose(np.array([0.3, -0.4, 0.2, 0.5, 0.6, -0.2]))
+    goal.matrix_world = mathutils.Matrix(pose.tolist())
+    path = tmp_path / "rig.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    result = bake("--blend", path, "ik", "--armature", "Puma 560", "--target", "Goal", "--end", "3")
+    assert result.returncode == 0, result.stderr
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    armature = bpy.data.objects["Puma 560"]
+    bpy.context.scene.frame_set(2)
+    tool = armature.pose.bones[armature.animtools_dh.tool_bone]
+    np.testing.assert_allclose(np.array(armature.matrix_world @ tool.head), pose[:3, 3], atol=1e-5)

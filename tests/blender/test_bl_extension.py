@@ -13,7 +13,10 @@ import blender_session
 CHECKOUT = Path(__file__).resolve().parents[2]
 OPERATORS = ("closest_points", "bake_slerp", "tcb_interpolate", "tcb_refresh", "spline_path", "convex_hull",
              "bounding_sphere", "bounding_box", "bounding_slabs", "dh_joint_add", "dh_joint_remove", "dh_joint_move",
-             "dh_load_preset", "dh_build_armature", "dh_import", "dh_export", "dh_set_joints", "dh_solve_ik")
+             "dh_load_preset", "dh_build_armature", "dh_import", "dh_export", "dh_set_joints", "dh_solve_ik",
+             "video_preset", "mass_properties", "calibrate_camera", "calibration_point_add",
+             "calibration_point_remove", "bake_dynamics", "dh_from_axes", "bake_noise_displacement",
+             "bake_noise_transform", "noise_preview")
 
 
 def test_operators_are_registered_under_animtools():
@@ -30,6 +33,9 @@ def test_operators_are_registered_under_animtools():
     ("ANIMTOOLS_PT_view3d_kinematics", "VIEW_3D"),
     ("ANIMTOOLS_PT_graph_editor_tcb", "GRAPH_EDITOR"),
     ("ANIMTOOLS_PT_graph_editor", "GRAPH_EDITOR"),
+    ("ANIMTOOLS_PT_view3d_noise", "VIEW_3D"),
+    ("ANIMTOOLS_PT_view3d_physics", "VIEW_3D"),
+    ("ANIMTOOLS_PT_view3d_camera", "VIEW_3D"),
 ])
 def test_sidebar_tabs_are_called_animtools(panel, space):
     cls = getattr(bpy.types, panel)

@@ -310,3 +310,17 @@ def test_shapes_and_scalars():
 def test_bad_input_raises(call):
     with pytest.raises(InvalidInputError):
         call()
+
+
+@pytest.mark.parametrize("dtype,atol", [(np.float64, 1e-12), (np.float32, 3e-6)])
+def test_far_coordinates_three_components_and_time_match_the_oracle(dtype, atol):
+    # Far from the origin every table wrap (ix + hash up to 510, iz + h) is exercised.
+    rng = np.random.default_rng(21)
+    points = rng.uniform(-2000, 2000, (60, 4))
+    if dtype == np.float32:
+        points = points.astype(np.float32).astype(np.float64)
+        points[:, :3] /= 100.0
+    ours = FIELD.vector_noise(points[:, :3], dtype=dtype)
+    for c in range(3):
+        np.testing.assert_allclose(ours[:, c], [oracle(FIELD, *p[:3], component=c) for p in points], atol=atol)
+    np.testing.assert_allclose(FIELD.noise(points, dtype=dtype), [oracle(FIELD, *p) for p in points], atol=atol)

@@ -1,0 +1,58 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The Camera & Video panel: camera calibration from known points, video standards and timecode."""
+
+import bpy
+
+from ..operators import video
+from .view3d import SidebarTab, draw_tool
+
+
+class ANIMTOOLS_UL_calibration_points(bpy.types.UIList):
+    """One row per calibration point: the object and its pixel (origin top-left, y down)."""
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
+        if self.layout_type in {'DEFAULT', 'COMPACT'}:
+            row = layout.row(align=True)
+            row.prop(item, "target", text="")
+            row.prop(item, "pixel_x", text="X")
+            row.prop(item, "pixel_y", text="Y")
+        else:
+            layout.label(text="", icon='EMPTY_AXIS')
+
+
+class ANIMTOOLS_PT_view3d_camera(SidebarTab, bpy.types.Panel):
+    bl_label = "Camera & Video"
+    bl_idname = "ANIMTOOLS_PT_view3d_camera"
+    bl_space_type = 'VIEW_3D'
+    bl_parent_id = "ANIMTOOLS_PT_view3d"
+
+    def draw(self, context):
+        layout = self.layout
+        scene = context.scene
+        layout.label(text="Calibration points (pixels from top-left):")
+        row = layout.row()
+        row.template_list("ANIMTOOLS_UL_calibration_points", "", scene, "animtools_calibration_points",
+                          scene, "animtools_calibration_index", rows=4)
+        buttons = row.column(align=True)
+        buttons.operator("animtools.calibration_point_add", icon='ADD', text="")
+        buttons.operator("animtools.calibration_point_remove", icon='REMOVE', text="")
+        layout.prop(scene, "animtools_calibration_csv")
+        layout.prop_search(scene, "animtools_calibration_camera", bpy.data, "objects")
+        properties = draw_tool(layout, context, "animtools.calibrate_camera", "B.11")
+        properties.csv_path = scene.animtools_calibration_csv
+        properties.camera = scene.animtools_calibration_camera
+        camera = scene.camera
+        if camera is not None and "animtools_reprojection_rms" in camera:
+            layout.label(text=f"{camera.name}: error {camera['animtools_reprojection_rms']:.3g} px RMS")
+
+        layout.separator()
+        layout.operator_menu_enum("animtools.video_preset", "standard", text="Video Standard", icon='RENDER_ANIMATION')
+        render = scene.render
+        column = layout.column(align=True)
+        column.label(text=f"{render.resolution_x} x {render.resolution_y}, "
+                          f"{render.fps / render.fps_base:.5g} fps")
+        column.label(text=f"Timecode: {video.current_timecode(scene)}", icon='TIME')
+
+
+classes = (ANIMTOOLS_UL_calibration_points, ANIMTOOLS_PT_view3d_camera)
+register, unregister = bpy.utils.register_classes_factory(classes)
