@@ -486,6 +486,52 @@ def bench_noise_bake(scale):
     return ours, 2.0, None
 
 
+@case("noise bake operator, 100k verts x 250 frames to PC2", "core noise alone (ratio = noise share)")
+def bench_noise_bake_operator(scale):
+    if mathutils_or_none() is None:
+        return None
+    import tempfile
+
+    import bpy
+
+    from animtools import noise_animation, pc2
+
+    extension_module("operators")
+    bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
+    side = max(int(316 * scale ** 0.5), 4)
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=side, y_subdivisions=side, size=4.0)
+    grid = bpy.context.active_object
+    count = len(grid.data.vertices)
+    folder = Path(tempfile.mkdtemp(prefix="animtools-bench-"))
+    options = dict(amplitude=0.1, octaves=6, mode='FRACTAL', speed=0.02, loop_period=250, frame_start=1,
+                   frame_end=250, direction='NORMAL')
+    points = np.empty(3 * count)
+    normals = np.empty(3 * count)
+    grid.data.vertices.foreach_get("co", points)
+    grid.data.vertices.foreach_get("normal", normals)
+    settings = noise_animation.NoiseSettings(amplitude=0.1, octaves=6, mode='FRACTAL', speed=0.02,
+                                             loop_period=250.0, frame_start=1.0)
+
+    def ours():
+        bpy.ops.animtools.bake_noise_displacement(objects=grid.name, filepath=str(folder / "grid.pc2"), **options)
+        return pc2.read_pc2(folder / "grid.pc2")[2]
+
+    def theirs():
+        frames = np.arange(1.0, 251.0)
+        return [points.reshape(-1, 3) + offset for _, offset in noise_animation.displacements(
+            settings, points.reshape(-1, 3), frames, "NORMAL", normals.reshape(-1, 3))]
+
+    def compare(cache, positions):
+        bpy.context.scene.frame_set(100)
+        evaluated = grid.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
+        played = np.empty(3 * count, dtype=np.float32)
+        evaluated.vertices.foreach_get("co", played)
+        exact = np.array_equal(played.reshape(-1, 3), cache[99])
+        return f"{count} verts; playback exact: {exact}; cache vs core {largest_difference(cache[99], positions[99]):.1e}"
+
+    return ours, theirs, compare
+
+
 class Measured:
     """An anchor timed elsewhere (another process): its seconds and its result."""
 
