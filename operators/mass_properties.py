@@ -10,7 +10,7 @@ selected mesh has been measured.
 import bpy
 import numpy as np
 
-from ..animtools import physics
+from ..animtools import linalg, physics
 from ..animtools.errors import AnimToolsError
 from . import _common
 
@@ -41,7 +41,7 @@ def world_triangles(context, ob, use_modifiers):
     else:
         local, triangles = _mesh_arrays(ob.data)
     matrix = _common.world_matrix(ob)
-    if np.linalg.det(matrix[:3, :3]) < 0:
+    if linalg.determinant(matrix[:3, :3]) < 0:
         # A mirroring transform turns the outward winding inward.
         triangles = triangles[:, ::-1]
     return _common.transform_points(ob, local), triangles

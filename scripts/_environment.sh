@@ -17,41 +17,40 @@ find_python311() {
     return 1
 }
 
-# bpy_environment 4.2|5.0 -> prints the environment's python after making sure it is current
-bpy_environment() {
-    local series="$1"
-    local requirements="$checkout/tests/requirements-bpy-$series.txt"
-    local venv="$checkout/.venv/bpy-$series"
+# pinned_environment NAME REQUIREMENTS [EXTRA-COMMAND] -> prints .venv/NAME's python,
+# (re)creating it when missing or when REQUIREMENTS changed; EXTRA-COMMAND runs
+# after the pinned install with the new python as its argument
+pinned_environment() {
+    local name="$1" requirements="$2" extra="${3:-}"
+    local venv="$checkout/.venv/$name"
     if [ ! -x "$venv/bin/python" ] || ! cmp -s "$requirements" "$venv/requirements.txt"; then
         local python
         python="$(find_python311)" || return 1
-        echo "Creating $venv (bpy $series, pinned; takes a minute once)" >&2
+        echo "Creating $venv (pinned; takes a minute once)" >&2
         rm -rf "$venv"
         "$python" -m venv "$venv" || return 1
         "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements" >&2 || return 1
-        # Gaertner's Miniball (C++), the oracle for exact bounding spheres. Its
-        # sdist only builds against the environment's own numpy 1.x headers,
-        # hence no build isolation; without it the tests use a scipy oracle.
-        "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-build-isolation \
-            cyminiball==2.1.2 >&2 || echo "note: cyminiball did not build; sphere tests fall back to scipy" >&2
+        if [ -n "$extra" ]; then "$extra" "$venv/bin/python"; fi
         cp "$requirements" "$venv/requirements.txt"
     fi
     echo "$venv/bin/python"
 }
 
-# rtb_environment -> prints the python of .venv/rtb (Robotics Toolbox, a
-# benchmark anchor that needs numpy 2 and so cannot share the bpy venvs)
+# Gaertner's Miniball (C++), the oracle for exact bounding spheres. Its sdist
+# only builds against the environment's own numpy 1.x headers, hence no build
+# isolation; without it the tests use a scipy oracle.
+install_cyminiball() {
+    "$1" -m pip install --quiet --disable-pip-version-check --no-build-isolation cyminiball==2.1.2 >&2 ||
+        echo "note: cyminiball did not build; sphere tests fall back to scipy" >&2
+}
+
+# bpy_environment 4.2|5.0 -> the python of the pinned bpy test environment
+bpy_environment() {
+    pinned_environment "bpy-$1" "$checkout/tests/requirements-bpy-$1.txt" install_cyminiball
+}
+
+# rtb_environment -> the python of .venv/rtb (Robotics Toolbox, a benchmark
+# anchor that needs numpy 2 and so cannot share the bpy environments)
 rtb_environment() {
-    local requirements="$checkout/tests/requirements-rtb.txt"
-    local venv="$checkout/.venv/rtb"
-    if [ ! -x "$venv/bin/python" ] || ! cmp -s "$requirements" "$venv/requirements.txt"; then
-        local python
-        python="$(find_python311)" || return 1
-        echo "Creating $venv (Robotics Toolbox, pinned)" >&2
-        rm -rf "$venv"
-        "$python" -m venv "$venv" || return 1
-        "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements" >&2 || return 1
-        cp "$requirements" "$venv/requirements.txt"
-    fi
-    echo "$venv/bin/python"
+    pinned_environment rtb "$checkout/tests/requirements-rtb.txt"
 }
