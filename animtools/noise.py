@@ -33,18 +33,22 @@ about 1.33 (bound 1.94).
 
 Speed: points are processed in blocks of 8k, split over a few threads
 (numpy releases the GIL in its loops), with planar (point axis last)
-arrays so that every numpy inner loop runs over the block.  The hash chain
-is factored through a 259 x 259 table of PERM(y + PERM(z)): the 16 partial
-hashes of a point's lattice columns are 16 gathers at constant offsets from
-one index.  Each lattice row (four consecutive x-neighbours) is stored as
-the four coefficients of its spline segment, so one 16-byte (float32) or
-32-byte (float64) gather per row and a polynomial in u evaluate the x pass;
-y and z then use the product weights wz_k wy_j.  Periodic lattices take a
-general (slower) gather path.
+arrays so that every numpy inner loop runs over the block.  Each numpy
+call hands the GIL over, so the kernel makes few, large calls, and it
+writes into per-thread scratch arrays (fresh temporaries made the
+allocator return and re-fault pages on every block).  The hash chain is
+factored through a 259 x 259 table of PERM(y + PERM(z)): the 16 partial
+hashes of a point's lattice columns are one gather at constant offsets
+from one index.  Each lattice row (four consecutive x-neighbours) is
+stored as the four coefficients of its spline segment, so one 16-byte
+(float32) or 32-byte (float64) gather per row and a polynomial in u
+evaluate the x pass; y and z then use the product weights wz_k wy_j.
+Periodic lattices take a general (slower) gather path.
 """
 
 import math
 import os
+import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -83,6 +87,33 @@ _LATTICE_LIMIT = 2.0 ** 31
 _BLOCK = 1 << 13
 _THREADS = max(1, min(4, os.cpu_count() or 1))
 _executor = None
+_HASH_WIDTH = TABSIZE + 3
+# Offsets of the 16 lattice columns (z - 1 .. z + 2, y - 1 .. y + 2) in the hash table.
+_COLUMN_OFFSETS = np.array([k * _HASH_WIDTH + j for k in range(4) for j in range(4)], dtype=np.intp)[:, None]
+
+
+class _Scratch(threading.local):
+    """One thread's scratch arrays, reused by every block.
+
+    Fresh multi-megabyte temporaries on every block let the allocator hand
+    the pages back to the system and fault them in again (measured: over a
+    million page faults in a 100-frame bake, three times slower), so the
+    kernel writes into these instead.
+    """
+
+    def __init__(self):
+        self.buffers = {}
+
+    def array(self, name, shape, dtype):
+        size = math.prod(shape)
+        key = (name, np.dtype(dtype))
+        buffer = self.buffers.get(key)
+        if buffer is None or buffer.size < size:
+            buffer = self.buffers[key] = np.empty(size, dtype=dtype)
+        return buffer[:size].reshape(shape)
+
+
+_scratch = _Scratch()
 
 
 def _map(function, count):
@@ -116,10 +147,10 @@ def catmull_rom_weights(u):
     return w
 
 
-def _planar_weights(u):
-    """:func:`catmull_rom_weights` of a 1-D array, stacked first: (4, n), same arithmetic."""
-    w = np.empty((4,) + u.shape, dtype=u.dtype)
-    u2 = u * u
+def _planar_weights(u, out=None, square=None):
+    """:func:`catmull_rom_weights` of an array, stacked first: (4,) + u.shape, same arithmetic."""
+    w = np.empty((4,) + u.shape, dtype=u.dtype) if out is None else out
+    u2 = np.multiply(u, u, out=square)
     # w0 = u ((1 - u/2) u - 1/2), as in catmull_rom_weights.
     np.multiply(u, u.dtype.type(0.5), out=w[0])
     np.subtract(u.dtype.type(1.0), w[0], out=w[0])
@@ -310,56 +341,51 @@ class NoiseField:
             return self._block_periodic(qt, h, components, periods, out)
         dtype = qt.dtype
         n = qt.shape[1]
-        cell = np.floor(qt)
-        index = cell.astype(np.intp)
+        scratch = _scratch.array
+        cell = np.floor(qt, out=scratch("cell", (3, n), dtype))
+        index = scratch("index", (3, n), np.intp)
+        np.copyto(index, cell, casting="unsafe")
         u = np.subtract(qt, cell, out=cell)
         index &= TABMASK
         ix, iy, iz = index
         if h is not None:
             iz += h
             iz &= TABMASK
-        width = TABSIZE + 3
-        base = iz * width
+        base = np.multiply(iz, _HASH_WIDTH, out=scratch("base", (n,), np.intp))
         base += iy
-        # Every array below keeps the point axis last (or the point and knot axes
-        # together), so numpy's inner loops run over the block, not over four knots.
-        # m[k, j] = ix + PERM(iy + j - 1 + PERM(iz + k - 1)), the coefficient row.
-        m = np.empty((4, 4, n), dtype=np.intp)
-        for k in range(4):
-            for j in range(4):
-                np.take(self._hash2[k * width + j:], base, out=m[k, j], mode="clip")
+        # m[k * 4 + j] = ix + PERM(iy + j - 1 + PERM(iz + k - 1)), the coefficient
+        # row of each lattice column, from one gather.  Few, large numpy calls
+        # matter: each call hands the GIL over, which is what limits threads.
+        columns = np.add(base, _COLUMN_OFFSETS, out=scratch("columns", (16, n), np.intp))
+        m = np.take(self._hash2, columns, mode="clip", out=scratch("m", (16, n), np.intp))
         m += ix
-        wy = _planar_weights(u[1])
-        wz = _planar_weights(u[2])
-        wyz = np.multiply(wz[:, None, :], wy[None, :, :])  # (k, j, n)
+        # y and z weights together, (4, 2, n), then their products for row k * 4 + j.
+        w = _planar_weights(u[1:], out=scratch("w", (4, 2, n), dtype), square=scratch("u2", (2, n), dtype))
+        wyz = np.multiply(w[:, 1][:, None, :], w[:, 0][None, :, :], out=scratch("wyz", (4, 4, n), dtype))
+        wyz = wyz.reshape(16, n)
         # Powers (1, u, u^2, u^3) of the x fraction, interleaved like the rows.
-        powers = np.empty((n, 4), dtype=dtype)
+        powers = scratch("powers", (n, 4), dtype)
         powers[:, 0] = 1.0
         powers[:, 1] = u[0]
         np.multiply(u[0], u[0], out=powers[:, 2])
         np.multiply(powers[:, 2], u[0], out=powers[:, 3])
-        r = np.empty((4, 4, n), dtype=dtype)
-        s = np.empty((4, n), dtype=dtype)
         complex_type = np.complex64 if dtype == np.float32 else np.complex128
-        z = np.empty((4, 4, n), dtype=complex_type)
+        table = self._coefficients[dtype]
+        rows = scratch("rows", (16, n), table[0].dtype)
+        z = scratch("z", (16, n), complex_type)
+        r = scratch("r", (16, n), dtype)
         for component in range(components):
-            rows = np.take(self._coefficients[dtype][component], m, mode="clip")
-            c = rows.view(dtype).reshape(4, 4, n, 4)
-            # x: (c0 + c2 u^2) + (c1 u + c3 u^3) for all 16 (j, k) rows at once;
-            # the pairs are added as complex numbers (contiguous, vectorised).
+            np.take(table[component], m, mode="clip", out=rows)
+            c = rows.view(dtype).reshape(16, n, 4)
+            # x: (c0 + c2 u^2) + (c1 u + c3 u^3) for all 16 rows at once; the
+            # pairs are added as complex numbers (contiguous, vectorised).
             c *= powers
-            pairs = c.view(complex_type).reshape(4, 4, n, 2)
+            pairs = c.view(complex_type).reshape(16, n, 2)
             np.add(pairs[..., 0], pairs[..., 1], out=z)
             np.add(z.real, z.imag, out=r)
-            # Then y and z together: sum over (k, j) of wz_k wy_j r_kj.
+            # Then y and z together: sum over rows of wz_k wy_j r_kj.
             r *= wyz
-            np.add(r[0], r[1], out=s)
-            s += r[2]
-            s += r[3]
-            target = out if out.ndim == 1 else out[:, component]
-            np.add(s[0], s[1], out=target)
-            target += s[2]
-            target += s[3]
+            np.add.reduce(r, axis=0, out=out if out.ndim == 1 else out[:, component])
 
     def _block_periodic(self, qt, h, components, periods, out):
         """:meth:`_block` with lattice indices wrapped modulo per-axis periods (general gathers)."""
