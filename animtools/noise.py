@@ -93,12 +93,13 @@ _COLUMN_OFFSETS = np.array([k * _HASH_WIDTH + j for k in range(4) for j in range
 
 
 class _Scratch(threading.local):
-    """One thread's scratch arrays, reused by every block.
+    """Scratch arrays of one evaluation, one set per thread, reused by every block.
 
     Fresh multi-megabyte temporaries on every block let the allocator hand
     the pages back to the system and fault them in again (measured: over a
     million page faults in a 100-frame bake, three times slower), so the
-    kernel writes into these instead.
+    kernel writes into these instead.  Each evaluation makes its own, so
+    the memory goes when it ends.
     """
 
     def __init__(self):
@@ -111,9 +112,6 @@ class _Scratch(threading.local):
         if buffer is None or buffer.size < size:
             buffer = self.buffers[key] = np.empty(size, dtype=dtype)
         return buffer[:size].reshape(shape)
-
-
-_scratch = _Scratch()
 
 
 def _map(function, count):
@@ -330,18 +328,18 @@ class NoiseField:
 
     # ----- the kernel -------------------------------------------------------
 
-    def _block(self, qt, h, components, periods, out):
+    def _block(self, qt, h, components, periods, out, scratch):
         """Noise of one block of planar 3-D lattice coordinates ``qt`` (3, n) into ``out``.
 
         ``h`` is None, an int or an int array (n,): the hash of the time
         lattice index, added in front of PERM(iz).  ``out`` is (n,) for one
-        component or (n, c).
+        component or (n, c).  ``scratch`` is the evaluation's :class:`_Scratch`.
         """
         if periods is not None:
             return self._block_periodic(qt, h, components, periods, out)
         dtype = qt.dtype
         n = qt.shape[1]
-        scratch = _scratch.array
+        scratch = scratch.array
         cell = np.floor(qt, out=scratch("cell", (3, n), dtype))
         index = scratch("index", (3, n), np.intp)
         np.copyto(index, cell, casting="unsafe")
@@ -435,6 +433,7 @@ class NoiseField:
         if spatial is not None and all(s is None for s in spatial):
             spatial = None
         time_period = None if periods is None or dims == 3 else periods[3]
+        workspace = _Scratch()
 
         def run(block):
             # Planar (dims, n) coordinates keep every later index operation contiguous.
@@ -448,9 +447,9 @@ class NoiseField:
                 else:
                     q = p
                 if dims == 3:
-                    self._block(q, None, components, spatial, scratch)
+                    self._block(q, None, components, spatial, scratch, workspace)
                 else:
-                    self._time_block(q, components, spatial, time_period, scratch)
+                    self._time_block(q, components, spatial, time_period, scratch, workspace)
                 if absolute:
                     np.abs(scratch, out=scratch)
                 if a != 1.0:
@@ -465,7 +464,7 @@ class NoiseField:
             out *= dtype.type(1.0 / (self.bound(dims, components) * sum(abs(a) for a in amplitudes)))
         return out.reshape(shape)[()]
 
-    def _time_block(self, q, components, spatial, time_period, scratch):
+    def _time_block(self, q, components, spatial, time_period, scratch, workspace):
         """4-D noise of one planar block (4, n) into ``scratch``: 3-D noise on four time slices, then the t spline."""
         t = q[3]
         cell = np.floor(t)
@@ -478,7 +477,7 @@ class NoiseField:
             if time_period is not None:
                 k = k % time_period
             h = self.permutation[k & TABMASK]
-            self._block(spatial_q, h, components, spatial, slice_values)
+            self._block(spatial_q, h, components, spatial, slice_values, workspace)
             weight = wt[:, l] if slice_values.ndim == 1 else wt[:, l, None]
             if l == 0:
                 np.multiply(slice_values, weight, out=scratch)
@@ -599,6 +598,7 @@ class NoiseField:
         scale = (dtype.type(1.0 / (self.bound(4, components) * sum(r[1] for r in rates)))
                  if normalize else None)
         caches = [dict() for _ in rates]
+        workspace = _Scratch()
         term = np.empty((flat.shape[0],) + shape[len(points.shape) - 1:], dtype=dtype)
         value = np.empty_like(term)
         for index, frame in enumerate(frame_values):
@@ -614,7 +614,7 @@ class NoiseField:
                         del cache[key]
                 for l, key in enumerate(needed):
                     if key not in cache:
-                        cache[key] = self._slice(flat, f, key, components, dtype)
+                        cache[key] = self._slice(flat, f, key, components, dtype, workspace)
                     if l == 0:
                         value = np.multiply(cache[key], weights[l], out=value if total is not None else None)
                     else:
@@ -635,7 +635,7 @@ class NoiseField:
         """All frames of :meth:`over_time` stacked: array (frames, ...)."""
         return np.stack([values for _, values in self.over_time(points, frames, **options)])
 
-    def _slice(self, flat, frequency, time_index, components, dtype):
+    def _slice(self, flat, frequency, time_index, components, dtype, workspace):
         """3-D noise of points * frequency on the time-lattice slice ``time_index``."""
         out = np.empty((flat.shape[0],) + ((components,) if components > 1 else ()), dtype=dtype)
         h = int(self.permutation[int(time_index) & TABMASK])
@@ -645,7 +645,7 @@ class NoiseField:
             p = np.ascontiguousarray(flat[block].T, dtype=dtype)
             if frequency != 1.0:
                 p *= f
-            self._block(p, h, components, None, out[block])
+            self._block(p, h, components, None, out[block], workspace)
 
         _map(run, flat.shape[0])
         return out

@@ -288,6 +288,19 @@ def test_shapes_and_scalars():
     np.testing.assert_array_equal(FIELD.noise(big)[-5:], FIELD.noise(big[-5:]))
 
 
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_threaded_blocks_with_reused_scratch_equal_small_single_block_calls(dtype):
+    # 70001 points: several blocks over the thread pool, a short last block,
+    # each thread's scratch arrays reused; small calls run in one block each.
+    points = random_points(16, 70001, scale=20)
+    chunks = range(0, len(points), 997)
+    for evaluate in (lambda p: FIELD.turbulence(p, 1, 16, dtype=dtype),
+                     lambda p: FIELD.vector_noise(p, dtype=dtype)):
+        whole = evaluate(points)
+        pieces = np.concatenate([evaluate(points[start:start + 997]) for start in chunks])
+        np.testing.assert_array_equal(whole, pieces)
+
+
 @pytest.mark.parametrize("call", [
     lambda: FIELD.fractal(np.zeros((2, 3)), octaves=2000),
     lambda: FIELD.fractal(np.ones((2, 3)), octaves=40, lacunarity=2.0),
