@@ -433,8 +433,8 @@ def bench_value_noise(scale):
     return (lambda: field.noise(points, dtype=np.float32)), theirs, noise_range
 
 
-@case("turbulence 6 octaves, 1e6 points", "mathutils.noise.turbulence loop (ours: max normalised)")
-def bench_turbulence(scale):
+def turbulence_against_mathutils(scale, loop):
+    """Our 6-octave turbulence beside ``loop(turbulence, Vector, points)``, a mathutils loop."""
     mathutils = mathutils_or_none()
     if mathutils is None:
         return None
@@ -442,49 +442,31 @@ def bench_turbulence(scale):
 
     points = noise_points(int(1_000_000 * scale))
     field = noise.NoiseField()
-
-    def theirs():
-        turbulence, Vector = mathutils.noise.turbulence, mathutils.Vector
-        return np.array([turbulence(Vector(p), 6, False) for p in points])
-
+    theirs = loop(mathutils.noise.turbulence, mathutils.Vector, points)
     return (lambda: field.turbulence(points, 1, 64, dtype=np.float32, normalize=True)), theirs, noise_range
+
+
+@case("turbulence 6 octaves, 1e6 points", "mathutils.noise.turbulence loop (ours: max normalised)")
+def bench_turbulence(scale):
+    return turbulence_against_mathutils(scale, lambda turbulence, Vector, points: (
+        lambda: np.array([turbulence(Vector(p), 6, False) for p in points])))
 
 
 @case("turbulence vs mathutils on lists", "mathutils.noise.turbulence loop over points.tolist()")
 def bench_turbulence_lists(scale):
     """The fastest loop a user would write: plain lists, no Vector per point (tolist is timed)."""
-    mathutils = mathutils_or_none()
-    if mathutils is None:
-        return None
-    from animtools import noise
-
-    points = noise_points(int(1_000_000 * scale))
-    field = noise.NoiseField()
-
-    def theirs():
-        turbulence = mathutils.noise.turbulence
-        return np.array([turbulence(p, 6, False) for p in points.tolist()])
-
-    return (lambda: field.turbulence(points, 1, 64, dtype=np.float32, normalize=True)), theirs, noise_range
+    return turbulence_against_mathutils(scale, lambda turbulence, Vector, points: (
+        lambda: np.array([turbulence(p, 6, False) for p in points.tolist()])))
 
 
 @case("turbulence vs mathutils calls alone", "mathutils.noise.turbulence on prebuilt Vectors (C speed)")
 def bench_turbulence_calls(scale):
     """How much of the loop is mathutils' own C: the calls alone, Vectors built outside the timing."""
-    mathutils = mathutils_or_none()
-    if mathutils is None:
-        return None
-    from animtools import noise
+    def loop(turbulence, Vector, points):
+        vectors = [Vector(p) for p in points.tolist()]
+        return lambda: np.array([turbulence(v, 6, False) for v in vectors])
 
-    points = noise_points(int(1_000_000 * scale))
-    field = noise.NoiseField()
-    vectors = [mathutils.Vector(p) for p in points.tolist()]
-
-    def theirs():
-        turbulence = mathutils.noise.turbulence
-        return np.array([turbulence(v, 6, False) for v in vectors])
-
-    return (lambda: field.turbulence(points, 1, 64, dtype=np.float32, normalize=True)), theirs, noise_range
+    return turbulence_against_mathutils(scale, loop)
 
 
 @case("turbulence 6 octaves vs FastNoiseLite", "pyfastnoiselite ValueCubic FBm 6 (ours: max normalised)")
