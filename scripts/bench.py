@@ -4,9 +4,10 @@
 
 Run it in a test environment (``.venv/bpy-5.0/bin/python scripts/bench.py``):
 the anchors are numpy, scipy and, where the bpy module is present, the
-mathutils loop a Blender user would otherwise write.  Each case prints the
-best of ``--repeat`` runs for both sides, their ratio (anchor time / our time:
-above 1 means we are faster) and the largest difference between the results,
+mathutils loop a Blender user would otherwise write.  Each case runs the two
+sides alternately, ``--repeat`` rounds (a slow anchor stops after
+ANCHOR_SECONDS), and prints the best time of each, their ratio (anchor time /
+our time: above 1 means we are faster) and the largest difference between the results,
 so a fast wrong answer cannot pass unnoticed.  ``--scale`` shrinks or grows
 every problem size.  Timings are never asserted in tests; they live here.
 """
@@ -24,6 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from animtools import geometry, linalg, quaternion_splines, quaternions, tcb  # noqa: E402
 
 CASES = {}
+ANCHOR_SECONDS = 3.0
 
 
 def case(name, anchor):
@@ -682,16 +684,28 @@ def main():
             print(f"{name:40} skipped: {anchor} is not available here")
             continue
         ours, theirs, compare = prepared
-        our_time, our_result = best_time(ours, options.repeat)
         if isinstance(theirs, float):
             # A target time rather than a competitor: the ratio says how far inside it we are.
+            our_time, our_result = best_time(ours, options.repeat)
             their_time, difference = theirs, "-"
         else:
             if isinstance(theirs, Measured):
+                our_time, our_result = best_time(ours, options.repeat)
                 their_time, their_result = theirs.seconds, theirs.result
             else:
-                their_time, their_result = best_time(theirs, 1 if "loop" in anchor or "Blender" in anchor
-                                                     else options.repeat)
+                # Alternate the two, so that a machine whose speed drifts (shared
+                # hosts do) slows both sides alike; best of each.  A slow anchor
+                # (a Python loop, Blender's IK) stops repeating once it has had
+                # ANCHOR_SECONDS.
+                our_time = their_time = float("inf")
+                spent = 0.0
+                for _ in range(options.repeat):
+                    seconds, our_result = best_time(ours, 1)
+                    our_time = min(our_time, seconds)
+                    if spent < ANCHOR_SECONDS:
+                        seconds, their_result = best_time(theirs, 1)
+                        their_time = min(their_time, seconds)
+                        spent += seconds
             difference = compare(our_result, their_result)
             difference = difference if isinstance(difference, str) else f"{difference:9.2e}"
         ratio = "-" if "accuracy only" in anchor else f"{their_time / our_time:7.2f}"
