@@ -328,18 +328,18 @@ class NoiseField:
 
     # ----- the kernel -------------------------------------------------------
 
-    def _block(self, qt, h, components, periods, out, scratch):
+    def _block(self, qt, h, components, periods, out, workspace):
         """Noise of one block of planar 3-D lattice coordinates ``qt`` (3, n) into ``out``.
 
         ``h`` is None, an int or an int array (n,): the hash of the time
         lattice index, added in front of PERM(iz).  ``out`` is (n,) for one
-        component or (n, c).  ``scratch`` is the evaluation's :class:`_Scratch`.
+        component or (n, c).  ``workspace`` is the evaluation's :class:`_Scratch`.
         """
         if periods is not None:
             return self._block_periodic(qt, h, components, periods, out)
         dtype = qt.dtype
         n = qt.shape[1]
-        scratch = scratch.array
+        scratch = workspace.array
         cell = np.floor(qt, out=scratch("cell", (3, n), dtype))
         index = scratch("index", (3, n), np.intp)
         np.copyto(index, cell, casting="unsafe")
