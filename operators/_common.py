@@ -52,6 +52,11 @@ def objects_named(names):
     return [bpy.data.objects[name] for name in wanted]
 
 
+def objects_named_or_selected(names, context):
+    """:func:`objects_named` of ``names``, or the selected objects when it is empty."""
+    return objects_named(names) if names.strip() else list(context.selected_objects)
+
+
 def poll_object_mode(cls, context):
     """Operators that add or key objects run in Object Mode only."""
     if context.mode != 'OBJECT':

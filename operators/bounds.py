@@ -23,7 +23,7 @@ KDOP_ITEMS = [(str(k), f"{k}-DOP", f"The standard {k} planes") for k in (6, 14, 
 
 
 def _source_objects(context, names):
-    objects = _common.objects_named(names) if names.strip() else list(context.selected_objects)
+    objects = _common.objects_named_or_selected(names, context)
     meshes = [ob for ob in objects if ob.type == 'MESH']
     if not meshes:
         raise _common.OperatorInputError("Select (or name) at least one mesh object")

@@ -17,7 +17,7 @@ import numpy as np
 from mathutils import Matrix
 
 from ..animtools import calibration
-from . import _common
+from . import _common, compat
 
 DEFAULT_CAMERA = "Calibrated Camera"
 
@@ -119,8 +119,8 @@ class ANIMTOOLS_OT_calibrate_camera(bpy.types.Operator):
 
     camera: bpy.props.StringProperty(
         name="Camera", description=f"Camera object to update or create (empty: a new \"{DEFAULT_CAMERA}\")")
-    csv_path: bpy.props.StringProperty(
-        name="CSV File", subtype='FILE_PATH',
+    csv_path: compat.file_path_property(
+        name="CSV File",
         description="Rows object_name,pixel_x,pixel_y (header optional); empty: the scene's calibration list")
     sensor_width: bpy.props.FloatProperty(name="Sensor Width", default=36.0, min=0.1, soft_max=100.0,
                                           unit='CAMERA', description="Sensor width in millimetres")
@@ -210,8 +210,8 @@ def register():
     bpy.types.Scene.animtools_calibration_points = bpy.props.CollectionProperty(
         type=ANIMTOOLS_PG_calibration_point, name="Calibration Points")
     bpy.types.Scene.animtools_calibration_index = bpy.props.IntProperty(name="Active Calibration Point", min=0)
-    bpy.types.Scene.animtools_calibration_csv = bpy.props.StringProperty(
-        name="CSV File", subtype='FILE_PATH', description="Rows object_name,pixel_x,pixel_y (empty: the list)")
+    bpy.types.Scene.animtools_calibration_csv = compat.file_path_property(
+        name="CSV File", description="Rows object_name,pixel_x,pixel_y (empty: the list)")
     bpy.types.Scene.animtools_calibration_camera = bpy.props.StringProperty(
         name="Camera", description=f"Camera to update (empty: a new \"{DEFAULT_CAMERA}\")")
 

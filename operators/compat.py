@@ -1,17 +1,28 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Everything that differs between the supported Blender versions (4.2 to 5.0).
 
-This is the only module that looks at ``bpy.app.version``.  So far that is
+This is the only module that looks at ``bpy.app.version``.  Mostly that is
 animation data: Blender 4.2 and 4.3 keep F-curves on ``Action.fcurves``;
 4.4 introduced slotted actions (slot, layer, keyframe strip, channelbag) and
 5.0 removed ``Action.fcurves``.  Everything else asks this module for the
 F-curves that animate one ID and never touches an Action's layout itself.
+File path properties are the other difference: see :func:`file_path_property`.
 """
 
 import bpy
 
 #: True on Blender 4.4 and later, where F-curves live in channelbags.
 SLOTTED_ACTIONS = bpy.app.version >= (4, 4, 0)
+
+# Blender 5.0 warns when a path property without this option is given a
+# "//" (relative to the .blend) path; 4.2 does not know the option.
+_BLEND_RELATIVE = ({'PATH_SUPPORTS_BLEND_RELATIVE'}
+                   if "is_path_supports_blend_relative" in bpy.types.Property.bl_rna.properties else set())
+
+
+def file_path_property(**settings):
+    """A FILE_PATH string property that accepts paths relative to the .blend ("//") on every version."""
+    return bpy.props.StringProperty(subtype='FILE_PATH', options=_BLEND_RELATIVE, **settings)
 
 
 def assigned_action(id_data):

@@ -33,6 +33,15 @@ def parse_values(text, count):
     return np.array(values)
 
 
+def _posable_chain(context):
+    """(armature, chain) of the active DH armature, checked editable and built (else OperatorInputError)."""
+    ob = dh_rig.dh_armature(context)
+    _common.check_editable(ob)
+    chain = dh_data.chain_from_table(ob.animtools_dh)
+    dh_rig.built_bones(ob)
+    return ob, chain
+
+
 def _outside_limits(chain, q):
     rows = []
     for joint, value in zip(chain.joints, q):
@@ -64,10 +73,7 @@ class ANIMTOOLS_OT_dh_set_joints(bpy.types.Operator):
 
     @_common.reports_errors
     def execute(self, context):
-        ob = dh_rig.dh_armature(context)
-        _common.check_editable(ob)
-        chain = dh_data.chain_from_table(ob.animtools_dh)
-        dh_rig.built_bones(ob)
+        ob, chain = _posable_chain(context)
         q = parse_values(self.values, chain.n)
         outside = _outside_limits(chain, q)
         if outside:
@@ -136,10 +142,7 @@ class ANIMTOOLS_OT_dh_solve_ik(bpy.types.Operator):
 
     @_common.reports_errors
     def execute(self, context):
-        ob = dh_rig.dh_armature(context)
-        _common.check_editable(ob)
-        chain = dh_data.chain_from_table(ob.animtools_dh)
-        dh_rig.built_bones(ob)
+        ob, chain = _posable_chain(context)
         target_name = self._target(context, ob)
         q0 = chain.clamp(dh_rig.read_joint_values(ob))
         scene = context.scene

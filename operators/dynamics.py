@@ -107,7 +107,7 @@ class ANIMTOOLS_OT_bake_dynamics(bpy.types.Operator):
     def execute(self, context):
         scene = context.scene
         _common.check_editable(scene)
-        objects = _common.objects_named(self.objects) if self.objects.strip() else list(context.selected_objects)
+        objects = _common.objects_named_or_selected(self.objects, context)
         if not objects:
             raise _common.OperatorInputError("Select (or name) at least one object")
         for ob in objects:

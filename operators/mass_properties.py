@@ -71,7 +71,7 @@ class ANIMTOOLS_OT_mass_properties(bpy.types.Operator):
 
     @_common.reports_errors
     def execute(self, context):
-        objects = _common.objects_named(self.objects) if self.objects.strip() else list(context.selected_objects)
+        objects = _common.objects_named_or_selected(self.objects, context)
         meshes = [ob for ob in objects if ob.type == 'MESH']
         if not meshes:
             raise _common.OperatorInputError("Select (or name) at least one mesh object")

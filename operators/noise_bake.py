@@ -15,7 +15,7 @@ import numpy as np
 
 from ..animtools import linalg, noise_animation, pc2, transforms
 from . import _common, compat, keyframes
-from .noise_data import DIRECTION_ITEMS, SPACE_ITEMS, NoiseProperties, settings_of
+from .noise_data import DisplacementProperties, settings_of
 
 CACHE_MODIFIER = "AnimTools Noise Cache"
 PREVIEW_KEY = "AnimTools Noise Preview"
@@ -26,7 +26,7 @@ SHAPE_KEY_LIMIT = 1000
 
 def noise_meshes(context, names):
     """The named (or selected) objects, all meshes; anything else is refused by name."""
-    objects = _common.objects_named(names) if names.strip() else list(context.selected_objects)
+    objects = _common.objects_named_or_selected(names, context)
     if not objects:
         raise _common.OperatorInputError("Select (or name) the meshes to displace")
     others = [ob.name for ob in objects if ob.type != 'MESH']
@@ -200,7 +200,7 @@ def write_shape_keys(ob, samples):
         keyframes.write_keys(fcurve, [frame - 1, frame, frame + 1], [0.0, 1.0, 0.0])
 
 
-class ANIMTOOLS_OT_bake_noise_displacement(NoiseProperties, bpy.types.Operator):
+class ANIMTOOLS_OT_bake_noise_displacement(DisplacementProperties, bpy.types.Operator):
     """Displace the selected meshes by animated noise and bake it to a point cache or shape keys"""
 
     bl_idname = "animtools.bake_noise_displacement"
@@ -208,14 +208,6 @@ class ANIMTOOLS_OT_bake_noise_displacement(NoiseProperties, bpy.types.Operator):
     bl_options = {'REGISTER', 'UNDO'}
 
     objects: bpy.props.StringProperty(name="Objects", description="Comma-separated mesh names (empty: selection)")
-    direction: bpy.props.EnumProperty(name="Direction", items=DIRECTION_ITEMS, default='NORMAL')
-    space: bpy.props.EnumProperty(name="Space", items=SPACE_ITEMS, default='OBJECT')
-    vertex_group: bpy.props.StringProperty(name="Vertex Group", description="Mask: displacement scaled by its weights")
-    output: bpy.props.EnumProperty(name="Output", items=[
-        ('PC2', "Point Cache", "A PC2 file played by a Mesh Cache modifier"),
-        ('SHAPE_KEYS', "Shape Keys", "One shape key per frame (small bakes)")], default='PC2')
-    filepath: bpy.props.StringProperty(name="File", default="//noise/{object}.pc2", subtype='FILE_PATH',
-                                       description="PC2 file; {object} becomes the object's name, // the .blend's folder")
 
     poll = classmethod(_common.poll_object_mode)
 

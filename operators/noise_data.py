@@ -9,6 +9,7 @@ panel copies its settings into them.
 import bpy
 
 from ..animtools.noise_animation import NoiseSettings
+from . import compat
 
 MODE_ITEMS = [
     ('NOISE', "Noise", "One octave of the book's value noise (B.6.1)"),
@@ -47,6 +48,19 @@ class NoiseProperties:
     frame_end: bpy.props.IntProperty(name="End", default=250)
 
 
+class DisplacementProperties(NoiseProperties):
+    """A noise field plus how it displaces meshes and where the bake goes."""
+
+    direction: bpy.props.EnumProperty(name="Direction", items=DIRECTION_ITEMS, default='NORMAL')
+    space: bpy.props.EnumProperty(name="Space", items=SPACE_ITEMS, default='OBJECT')
+    vertex_group: bpy.props.StringProperty(name="Vertex Group", description="Mask: displacement scaled by its weights")
+    output: bpy.props.EnumProperty(name="Output", items=[
+        ('PC2', "Point Cache", "A PC2 file played by a Mesh Cache modifier"),
+        ('SHAPE_KEYS', "Shape Keys", "One shape key per frame (small bakes)")], default='PC2')
+    filepath: compat.file_path_property(name="File", default="//noise/{object}.pc2",
+                                        description="PC2 file; {object} becomes the object's name, // the .blend's folder")
+
+
 def settings_of(props):
     """The core settings for operator or panel properties (the core checks them)."""
     return NoiseSettings(amplitude=props.amplitude, frequency=props.frequency, octaves=props.octaves,
@@ -55,19 +69,14 @@ def settings_of(props):
 
 
 def copy_settings(source, operator_properties):
-    """Copy every shared property from the panel settings into an operator button."""
-    for name in NoiseProperties.__annotations__:
-        setattr(operator_properties, name, getattr(source, name))
+    """Copy every shared property the operator has from the panel settings into its button."""
+    for mixin in (NoiseProperties, DisplacementProperties):
+        for name in mixin.__annotations__:
+            if name in operator_properties.bl_rna.properties:
+                setattr(operator_properties, name, getattr(source, name))
 
 
-class ANIMTOOLS_PG_noise_settings(NoiseProperties, bpy.types.PropertyGroup):
-    direction: bpy.props.EnumProperty(name="Direction", items=DIRECTION_ITEMS, default='NORMAL')
-    space: bpy.props.EnumProperty(name="Space", items=SPACE_ITEMS, default='OBJECT')
-    vertex_group: bpy.props.StringProperty(name="Vertex Group", description="Mask: displacement scaled by its weights")
-    output: bpy.props.EnumProperty(name="Output", items=[
-        ('PC2', "Point Cache", "A PC2 file played by a Mesh Cache modifier"),
-        ('SHAPE_KEYS', "Shape Keys", "One shape key per frame (small bakes)")], default='PC2')
-    filepath: bpy.props.StringProperty(name="File", default="//noise/{object}.pc2", subtype='FILE_PATH')
+class ANIMTOOLS_PG_noise_settings(DisplacementProperties, bpy.types.PropertyGroup):
     preview: bpy.props.BoolProperty(name="Preview", default=False,
                                     description="Show the displacement of the current frame without baking")
 

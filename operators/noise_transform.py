@@ -43,7 +43,7 @@ class ANIMTOOLS_OT_bake_noise_transform(NoiseProperties, bpy.types.Operator):
 
     @_common.reports_errors
     def execute(self, context):
-        objects = _common.objects_named(self.objects) if self.objects.strip() else list(context.selected_objects)
+        objects = _common.objects_named_or_selected(self.objects, context)
         if not objects:
             raise _common.OperatorInputError("Select (or name) the objects to wobble")
         amplitudes = {name: getattr(self, name) for name, _ in CHANNELS if getattr(self, name) > 0}

@@ -32,8 +32,6 @@ class ANIMTOOLS_PT_view3d_noise(SidebarTab, bpy.types.Panel):
                         depress=noise.preview)
         bake = draw_tool(layout, context, "animtools.bake_noise_displacement", "B.6.1-B.6.2")
         copy_settings(noise, bake)
-        for name in ("direction", "space", "vertex_group", "output", "filepath"):
-            setattr(bake, name, getattr(noise, name))
         wobble = draw_tool(layout, context, "animtools.bake_noise_transform", "B.6")
         copy_settings(noise, wobble)
 

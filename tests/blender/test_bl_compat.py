@@ -1,6 +1,7 @@
-"""F-curves through the compatibility module on legacy (4.2) and slotted (4.4+) actions."""
+"""The compatibility module: F-curves on legacy (4.2) and slotted (4.4+) actions, file path properties."""
 
 import importlib
+import warnings
 
 import bpy
 import numpy as np
@@ -20,6 +21,21 @@ def keyframes(addon_package):
 def test_the_version_flag_matches_the_api(compat):
     assert compat.SLOTTED_ACTIONS == ("slots" in bpy.types.Action.bl_rna.properties)
     assert compat.SLOTTED_ACTIONS == (bpy.app.version >= (4, 4, 0))
+
+
+def test_file_path_properties_take_blend_relative_paths_without_warnings():
+    # Blender 5.0 warns on "//" paths unless the property says it supports them.
+    scene = bpy.context.scene
+    calibrate = bpy.context.window_manager.operator_properties_last("animtools.calibrate_camera")
+    bake = bpy.context.window_manager.operator_properties_last("animtools.bake_noise_displacement")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        scene.animtools_noise.filepath = "//noise/{object}.pc2"
+        scene.animtools_calibration_csv = "//points.csv"
+        calibrate.csv_path = "//points.csv"
+        bake.filepath = "//bake.pc2"
+    assert (scene.animtools_noise.filepath, scene.animtools_calibration_csv, calibrate.csv_path, bake.filepath) == (
+        "//noise/{object}.pc2", "//points.csv", "//points.csv", "//bake.pc2")
 
 
 def test_ensure_fcurve_creates_once_and_animates_the_object(compat, keyframes, make_empty):

@@ -1,5 +1,7 @@
 """Noise bakes: the Mesh Cache plays exactly what the core computed; keys carry the core's wobble."""
 
+import importlib
+
 import bmesh
 import bpy
 import numpy as np
@@ -145,6 +147,25 @@ def test_preview_shows_the_current_frame_and_hides_cleanly(core):
     np.testing.assert_allclose(evaluated_points(ob), want[7], atol=1e-6)
     assert bpy.ops.animtools.noise_preview() == {'FINISHED'}
     assert ob.data.shape_keys is None and not noise.preview
+
+
+def test_panel_settings_reach_both_bake_buttons(addon_package):
+    copy_settings = importlib.import_module(f"{addon_package}.operators.noise_data").copy_settings
+    noise = bpy.context.scene.animtools_noise
+    displacement = dict(direction='VECTOR', space='WORLD', vertex_group="mask", output='SHAPE_KEYS',
+                        filepath="//caches/{object}.pc2")
+    for name, value in {**SETTINGS, **displacement}.items():
+        setattr(noise, name, value)
+    window_manager = bpy.context.window_manager
+    bake = window_manager.operator_properties_last("animtools.bake_noise_displacement")
+    wobble = window_manager.operator_properties_last("animtools.bake_noise_transform")
+    copy_settings(noise, bake)
+    copy_settings(noise, wobble)
+    for name, value in {**SETTINGS, **displacement}.items():
+        assert getattr(bake, name) == pytest.approx(value) if isinstance(value, float) else getattr(bake, name) == value
+    for name, value in SETTINGS.items():
+        assert getattr(wobble, name) == pytest.approx(value)
+    assert "direction" not in wobble.bl_rna.properties
 
 
 def test_transform_noise_keys_follow_the_core_and_differ_per_object(core, make_empty):
