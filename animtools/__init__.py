@@ -5,10 +5,7 @@ with numpy (inside Blender it is ``bl_ext.<repo>.animtools.animtools``).
 Arrays are float64 and every function broadcasts over leading dimensions.
 """
 
-from . import (arclength, bounds, calibration, dh_axes, dynamics, easing, errors, geometry, hull, integrators,
-               inverse_kinematics, kinematics, linalg, linear_program, noise, noise_animation, optimize, paths, pc2,
-               physics, polytopes, quaternion_splines, quaternions, random_numbers, rigging, splines,
-               stochastic_search, tcb, transforms, video)
+from . import bounds, camera, curves, dynamics, errors, io, kinematics, maths, noise, optimize
 from .errors import (
     AnimToolsError,
     DegenerateGeometryError,
@@ -23,36 +20,37 @@ __all__ = [
     "InvalidInputError",
     "SingularMatrixError",
     "UnstableIntegrationError",
-    "arclength",
     "bounds",
-    "calibration",
-    "dh_axes",
+    "camera",
+    "curves",
     "dynamics",
-    "easing",
     "errors",
-    "geometry",
-    "hull",
-    "integrators",
-    "inverse_kinematics",
+    "io",
     "kinematics",
-    "linalg",
-    "linear_program",
+    "maths",
     "noise",
-    "noise_animation",
     "optimize",
-    "paths",
-    "pc2",
-    "physics",
-    "polytopes",
-    "quaternion_splines",
-    "quaternions",
-    "random_numbers",
-    "rigging",
-    "splines",
-    "stochastic_search",
-    "tcb",
-    "transforms",
-    "video",
 ]
 
-__version__ = "0.1.0"
+
+
+def _version():
+    """The version, written once: in the extension's ``blender_manifest.toml``.
+
+    The core sits inside the extension (or a checkout) beside that file; a
+    core installed alone with pip carries it in its package metadata.
+    """
+    import pathlib
+    import tomllib
+
+    manifest = pathlib.Path(__file__).resolve().parent.parent / "blender_manifest.toml"
+    try:
+        with manifest.open("rb") as handle:
+            return tomllib.load(handle)["version"]
+    except FileNotFoundError:
+        from importlib import metadata
+
+        return metadata.version("animtools")
+
+
+__version__ = _version()

@@ -9,7 +9,7 @@ import threading
 import bpy
 import numpy as np
 
-from ..animtools import transforms
+from ..animtools import maths
 from ..animtools.errors import AnimToolsError
 from . import _files
 
@@ -189,7 +189,7 @@ def world_matrix(ob):
 
 def transform_points(ob, local):
     """Local coordinates (n, 3) of ``ob`` in world space, by its 4x4 matrix."""
-    return transforms.transform_points(world_matrix(ob), local)
+    return maths.transform_points(world_matrix(ob), local)
 
 
 def ensure_collection(context, name):

@@ -4,7 +4,9 @@
 import bpy
 import numpy as np
 
-from ..animtools import linalg, quaternions, transforms
+from ..animtools import maths
+
+from ..animtools.maths import quaternions
 from . import _common, keyframes
 
 
@@ -33,9 +35,9 @@ class ANIMTOOLS_OT_bake_slerp(bpy.types.Operator):
         frames = _common.frame_range(self.frame_start, self.frame_end)
 
         basis = np.array(source.matrix_basis, dtype=np.float64)
-        goal = transforms.in_parent_space(basis, _common.world_matrix(source), _common.world_matrix(target))
-        start = quaternions.from_matrix(linalg.nearest_rotation(basis))
-        end = quaternions.from_matrix(linalg.nearest_rotation(goal))
+        goal = maths.in_parent_space(basis, _common.world_matrix(source), _common.world_matrix(target))
+        start = quaternions.from_matrix(maths.nearest_rotation(basis))
+        end = quaternions.from_matrix(maths.nearest_rotation(goal))
         t = (frames - self.frame_start) / (self.frame_end - self.frame_start)
         rotations, angle = quaternions.turn(start, end, t, long_way=not self.shortest_path)
 

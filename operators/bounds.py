@@ -10,7 +10,7 @@ import bmesh
 import bpy
 import numpy as np
 
-from ..animtools import bounds, hull, polytopes
+from ..animtools import bounds
 from . import _common, _names, compat
 
 COLLECTION = "AnimTools Bounds"
@@ -81,7 +81,7 @@ def _unit_shell():
         faces = [np.array([v.index for v in face.verts]) for face in shell.faces]
     finally:
         shell.free()
-    return vertices * polytopes.circumscribing_scale(vertices), faces
+    return vertices * bounds.circumscribing_scale(vertices), faces
 
 
 #: Steps of the progress bar per volume.
@@ -206,8 +206,8 @@ class ANIMTOOLS_OT_convex_hull(BoundsOperator, bpy.types.Operator):
 
     def compute(self, points, progress):
         if self.method == 'FAST':
-            return hull.convex_hull(points, tolerance=self.tolerance, progress=progress)
-        return hull.gift_wrap_hull(points, tolerance=self.tolerance)
+            return bounds.convex_hull(points, tolerance=self.tolerance, progress=progress)
+        return bounds.gift_wrap_hull(points, tolerance=self.tolerance)
 
     def build(self, name, result, collection):
         return self.link_mesh(name, result.vertices, result.faces, collection)
@@ -286,7 +286,7 @@ class ANIMTOOLS_OT_bounding_box(BoundsOperator, bpy.types.Operator):
         return bounds.aabb(points) if self.kind == 'AABB' else bounds.oriented_box(points, progress=progress)
 
     def build(self, name, result, collection):
-        box_hull = hull.convex_hull(result.corners())
+        box_hull = bounds.convex_hull(result.corners())
         return self.link_mesh(name, box_hull.vertices, box_hull.faces, collection)
 
     def figures(self, result):
@@ -306,7 +306,7 @@ class ANIMTOOLS_OT_bounding_slabs(BoundsOperator, bpy.types.Operator):
         return bounds.kdop(points, int(self.directions))
 
     def build(self, name, result, collection):
-        vertices, faces = polytopes.slab_polytope(result)
+        vertices, faces = bounds.slab_polytope(result)
         return self.link_mesh(name, vertices, faces, collection)
 
     def figures(self, result):

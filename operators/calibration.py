@@ -17,7 +17,7 @@ import bpy
 import numpy as np
 from mathutils import Matrix
 
-from ..animtools import calibration
+from ..animtools import camera
 from . import _common, _names, compat
 
 DEFAULT_CAMERA = "Calibrated Camera"
@@ -31,7 +31,7 @@ class ANIMTOOLS_PG_calibration_point(bpy.types.PropertyGroup):
 
 
 MAX_CSV_BYTES = 32 * 2 ** 20
-"""Largest calibration CSV read: room for ``calibration.MAX_POINTS`` rows of
+"""Largest calibration CSV read: room for ``camera.MAX_POINTS`` rows of
 long object names, refused before a byte of a runaway file is parsed."""
 
 
@@ -42,7 +42,7 @@ def _shown(name, limit=40):
 
 def _too_many(count):
     return _common.OperatorInputError(
-        f"{count} calibration points; calibration takes at most {calibration.MAX_POINTS} "
+        f"{count} calibration points; calibration takes at most {camera.MAX_POINTS} "
         "(a few hundred well-spread points determine a camera)")
 
 
@@ -65,7 +65,7 @@ def _read_csv(path):
         if size > MAX_CSV_BYTES:
             raise _common.OperatorInputError(
                 f"{label} is {size / 2 ** 20:.1f} MiB; a calibration CSV may hold at most "
-                f"{calibration.MAX_POINTS} rows in {MAX_CSV_BYTES // 2 ** 20} MiB")
+                f"{camera.MAX_POINTS} rows in {MAX_CSV_BYTES // 2 ** 20} MiB")
         with open(filepath, "rb") as handle:
             data = handle.read()
     except OSError as error:
@@ -98,8 +98,8 @@ def _read_csv(path):
             names.append(fields[0])
             columns.append(fields[1:])
             lines.append(reader.line_num)
-            if len(names) > calibration.MAX_POINTS:
-                raise _too_many(f"{label} holds more than {calibration.MAX_POINTS}")
+            if len(names) > camera.MAX_POINTS:
+                raise _too_many(f"{label} holds more than {camera.MAX_POINTS}")
     except csv.Error as error:
         raise _common.OperatorInputError(f"{label} line {reader.line_num}: {error}") from None
     if not names:
@@ -130,7 +130,7 @@ def _numbers(texts):
 
 def _list_rows(scene):
     points = scene.animtools_calibration_points
-    if len(points) > calibration.MAX_POINTS:
+    if len(points) > camera.MAX_POINTS:
         raise _too_many(f"The list holds {len(points)}")
     rows = []
     for index, row in enumerate(points):
@@ -224,7 +224,7 @@ class ANIMTOOLS_OT_calibrate_camera(bpy.types.Operator):
     def execute(self, context):
         scene = context.scene
         _common.check_editable(scene)
-        camera = _camera_object(self.camera)
+        camera_ob = _camera_object(self.camera)
         # Blender's cameras hold sensor widths from 1 mm and would clamp a smaller one silently.
         sensor_width = _common.as_given(self.sensor_width)
         if not sensor_width >= CAMERA_SENSOR_MIN:
@@ -233,38 +233,38 @@ class ANIMTOOLS_OT_calibrate_camera(bpy.types.Operator):
         objects, points, pixels = correspondences(scene, self.csv_path)
         width, height = scene.render.resolution_x, scene.render.resolution_y
         threshold = _common.as_given(self.ransac_threshold) if self.use_ransac else None
-        result = calibration.calibrate(points, pixels, width, height, refine=self.refine,
-                                       ransac_threshold=threshold, seed=self.ransac_seed)
-        settings = calibration.blender_camera_parameters(result, width, height, sensor_width=sensor_width)
+        result = camera.calibrate(points, pixels, width, height, refine=self.refine,
+                                  ransac_threshold=threshold, seed=self.ransac_seed)
+        settings = camera.blender_camera_parameters(result, width, height, sensor_width=sensor_width)
 
-        if camera is None:
+        if camera_ob is None:
             name = self.camera.strip() or DEFAULT_CAMERA
-            camera = bpy.data.objects.new(name, bpy.data.cameras.new(name))
-            scene.collection.objects.link(camera)
-        data = camera.data
+            camera_ob = bpy.data.objects.new(name, bpy.data.cameras.new(name))
+            scene.collection.objects.link(camera_ob)
+        data = camera_ob.data
         data.type = 'PERSP'
         for key in ("sensor_fit", "sensor_width", "sensor_height", "lens", "shift_x", "shift_y"):
             setattr(data, key, settings[key])
         render = scene.render
         for key in ("resolution_x", "resolution_y", "pixel_aspect_x", "pixel_aspect_y"):
             setattr(render, key, settings[key])
-        camera.matrix_world = Matrix(settings["matrix_world"])
+        camera_ob.matrix_world = Matrix(settings["matrix_world"])
         largest = float(np.max(result.errors[result.inliers]))
         std = result.std
-        camera["animtools_reprojection_rms"] = float(result.rms)
-        camera["animtools_reprojection_max"] = largest
-        camera["animtools_focal_std"] = float(max(std["fx"], std["fy"]))
-        camera["animtools_inliers"] = result.inlier_count
-        camera["animtools_points"] = len(objects)
-        camera["animtools_calibration_warning"] = "; ".join(result.warnings)
+        camera_ob["animtools_reprojection_rms"] = float(result.rms)
+        camera_ob["animtools_reprojection_max"] = largest
+        camera_ob["animtools_focal_std"] = float(max(std["fx"], std["fy"]))
+        camera_ob["animtools_inliers"] = result.inlier_count
+        camera_ob["animtools_points"] = len(objects)
+        camera_ob["animtools_calibration_warning"] = "; ".join(result.warnings)
         if self.set_active:
-            scene.camera = camera
+            scene.camera = camera_ob
         used = (f"{result.inlier_count} of {len(objects)} points ({len(objects) - result.inlier_count} "
                 "outliers)" if self.use_ransac else f"{len(objects)} points")
-        self.report({'INFO'}, f"{camera.name} from {used}: reprojection error RMS {result.rms:.4g} px, "
+        self.report({'INFO'}, f"{camera_ob.name} from {used}: reprojection error RMS {result.rms:.4g} px, "
                               f"max {largest:.4g} px; focal length {result.fx:.5g} \u00b1 {std['fx']:.2g} px")
         for warning in result.warnings:
-            self.report({'WARNING'}, f"{camera.name}: {warning}")
+            self.report({'WARNING'}, f"{camera_ob.name}: {warning}")
         return {'FINISHED'}
 
 

@@ -3,7 +3,7 @@
 
 import bpy
 
-from ..animtools import geometry
+from ..animtools import maths
 from . import _common
 
 _AXES = [('X', "X", "The object's local X axis"), ('Y', "Y", "The object's local Y axis"),
@@ -30,7 +30,7 @@ class ANIMTOOLS_OT_closest_points(bpy.types.Operator):
             context, (self.first, self.second), 2, "Closest points")
         column = "XYZ".index(self.axis)
         m1, m2 = _common.world_matrix(first), _common.world_matrix(second)
-        result = geometry.closest_points_between_lines(m1[:3, 3], m1[:3, column], m2[:3, 3], m2[:3, column])
+        result = maths.closest_points_between_lines(m1[:3, 3], m1[:3, column], m2[:3, 3], m2[:3, column])
 
         prefs = _common.preferences(context)
         collection = _common.ensure_collection(context, prefs.collection_name)

@@ -4,7 +4,7 @@
 import bpy
 import numpy as np
 
-from ..animtools import dh_axes, rigging
+from ..animtools import kinematics
 from . import _common, dh_build
 from .dh_data import CONVENTION_ITEMS
 
@@ -52,9 +52,9 @@ class ANIMTOOLS_OT_dh_from_axes(bpy.types.Operator):
         if self.tool:
             (tool,) = _common.objects_named(self.tool)
             # The new armature sits at the world origin, so its space is the world.
-            tool_pose = rigging.target_in_base(np.eye(4), _common.world_matrix(tool))
+            tool_pose = kinematics.target_in_base(np.eye(4), _common.world_matrix(tool))
         frames = np.array([_common.world_matrix(ob) for ob in axes])
-        chain = dh_axes.frames_from_axes(frames[:, :3, 3], frames[:, :3, 2], _joint_types(self.types, len(axes)),
+        chain = kinematics.frames_from_axes(frames[:, :3, 3], frames[:, :3, 2], _joint_types(self.types, len(axes)),
                                          [ob.name for ob in axes], self.convention, tool_pose=tool_pose)
         ob = dh_build.build_new(context, chain.replace(name=self.name), self.name, at_origin=True)
         self.report({'INFO'}, f"Built {ob.name!r} from {len(axes)} axes")

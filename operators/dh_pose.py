@@ -7,7 +7,7 @@ import re
 import bpy
 import numpy as np
 
-from ..animtools import inverse_kinematics, rigging
+from ..animtools import kinematics
 from ..animtools._arrays import describe
 from . import _common, compat, dh_data, dh_rig, keyframes
 
@@ -200,7 +200,7 @@ class ANIMTOOLS_OT_dh_solve_ik(bpy.types.Operator):
         return target.name
 
     def _solve(self, chain, goals, q0):
-        return inverse_kinematics.solve_ik_many(
+        return kinematics.solve_ik_many(
             chain, goals, q0=q0, orientation=self.orientation, tolerance=_common.as_given(self.tolerance),
             orientation_tolerance=_common.as_given(self.angle_tolerance), restarts=self.restarts)
 
@@ -211,7 +211,7 @@ class ANIMTOOLS_OT_dh_solve_ik(bpy.types.Operator):
         q0 = chain.clamp(dh_rig.read_joint_values(ob))
         scene = context.scene
         if not self.bake:
-            goal = rigging.target_in_base(_common.world_matrix(ob), _common.world_matrix(bpy.data.objects[target_name]))
+            goal = kinematics.target_in_base(_common.world_matrix(ob), _common.world_matrix(bpy.data.objects[target_name]))
             (result,) = self._solve(chain, goal[None], q0)
             if not result.success:
                 raise _common.OperatorInputError(
@@ -253,7 +253,7 @@ class ANIMTOOLS_OT_dh_solve_ik(bpy.types.Operator):
             with _common.Progress(context, 2 * len(frames)) as progress:
                 for step, frame in enumerate(frames):
                     scene.frame_set(int(frame))
-                    goals[step] = rigging.target_in_base(
+                    goals[step] = kinematics.target_in_base(
                         _common.world_matrix(bpy.data.objects[armature_name]),
                         _common.world_matrix(bpy.data.objects[target_name]))
                     progress.update(step)

@@ -13,7 +13,7 @@ import math
 import bpy
 import numpy as np
 
-from ..animtools import rigging
+from ..animtools import kinematics
 from . import _common, _names, compat, dh_data
 
 LIMIT_CONSTRAINT = "DH Limit"
@@ -136,7 +136,7 @@ def build(context, ob, chain):
     _common.check_editable(ob)
     _common.check_editable(ob.data)
     dh = ob.animtools_dh
-    layout = rigging.bone_layout(chain)
+    layout = kinematics.bone_layout(chain)
     names = bone_names(dh)
     previous = [row.bone for row in dh.joints if row.bone] + ([dh.tool_bone] if dh.tool_bone else [])
     previous = [name for name in previous if name in ob.data.bones]

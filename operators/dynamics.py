@@ -12,13 +12,13 @@ import math
 import bpy
 import numpy as np
 
-from ..animtools import dynamics, integrators, physics, transforms
+from ..animtools import dynamics, maths
 from ..animtools._arrays import describe
 from . import _common, keyframes
 
 METHOD_ITEMS = [(info.name, info.label, f"{info.label}, order {info.order}"
                  + (", symplectic" if info.symplectic else "") + f" ({info.equation})")
-                for info in integrators.METHODS.values()]
+                for info in dynamics.METHODS.values()]
 STEP_ITEMS = [
     ('SUBSTEPS', "Substeps", "A whole number of integration steps per frame"),
     ('STEP', "Step Size", "The largest step in seconds (rounded down to fit a frame a whole number of times)"),
@@ -45,7 +45,7 @@ def location_keys(ob, world_positions):
     targets = np.broadcast_to(world, (len(world_positions), 4, 4)).copy()
     targets[:, :3, 3] = world_positions
     basis = np.array(ob.matrix_basis, dtype=np.float64)
-    return transforms.in_parent_space(basis, world, targets)[:, :3, 3]
+    return maths.in_parent_space(basis, world, targets)[:, :3, 3]
 
 
 class ANIMTOOLS_OT_bake_dynamics(bpy.types.Operator):
@@ -72,7 +72,7 @@ class ANIMTOOLS_OT_bake_dynamics(bpy.types.Operator):
     velocity: bpy.props.FloatVectorProperty(name="Velocity", size=3, subtype='VELOCITY', default=(0.0, 0.0, 0.0),
                                             description="Initial velocity of every object (m/s)")
     gravity: bpy.props.FloatVectorProperty(name="Gravity", size=3, subtype='ACCELERATION',
-                                           default=(0.0, 0.0, -physics.STANDARD_GRAVITY))
+                                           default=(0.0, 0.0, -dynamics.STANDARD_GRAVITY))
     stiffness: bpy.props.FloatProperty(name="Spring Stiffness", default=0.0, soft_min=0.0, soft_max=1.0e4,
                                        description="Spring pulling each object to its start position (N/m)")
     damping: bpy.props.FloatProperty(name="Spring Damping", default=0.0, soft_min=0.0, soft_max=100.0,

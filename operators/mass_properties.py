@@ -10,7 +10,7 @@ selected mesh has been measured.
 import bpy
 import numpy as np
 
-from ..animtools import linalg, physics
+from ..animtools import dynamics, maths
 from ..animtools.errors import AnimToolsError
 from . import _common
 
@@ -40,7 +40,7 @@ def world_triangles(context, ob, use_modifiers):
     else:
         local, triangles = _mesh_arrays(ob.data)
     matrix = _common.world_matrix(ob)
-    if linalg.determinant(matrix[:3, :3]) < 0:
+    if maths.determinant(matrix[:3, :3]) < 0:
         # A mirroring transform turns the outward winding inward.
         triangles = triangles[:, ::-1]
     return _common.transform_points(ob, local), triangles
@@ -80,7 +80,7 @@ class ANIMTOOLS_OT_mass_properties(bpy.types.Operator):
             _common.check_editable(ob)
             vertices, triangles = world_triangles(context, ob, self.use_modifiers)
             try:
-                results.append((ob, physics.mesh_mass_properties(vertices, triangles, _common.as_given(self.density))))
+                results.append((ob, dynamics.mesh_mass_properties(vertices, triangles, _common.as_given(self.density))))
             except AnimToolsError as error:
                 raise _common.OperatorInputError(f"{ob.name!r}: {error}") from None
 

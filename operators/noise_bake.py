@@ -14,7 +14,8 @@ import time
 import bpy
 import numpy as np
 
-from ..animtools import linalg, noise, noise_animation, pc2, transforms
+from ..animtools import maths, noise
+from ..animtools.io import PC2Writer
 from ..animtools.errors import AnimToolsError
 from . import _common, _files, compat, keyframes
 from .noise_data import DisplacementProperties, settings_of
@@ -127,9 +128,9 @@ class _Sampler:
             ob = bpy.data.objects[self.name]
             points, normals = evaluated_arrays(self.context, ob, self.count)
             to_noise, from_noise = self._spaces(ob)
-            offsets = noise_animation.displacements(
-                self.settings, transforms.transform_points(to_noise, points), frames, self.operator.direction,
-                transforms.transform_normals(to_noise, normals, normalize=False), self.weights)
+            offsets = noise.displacements(
+                self.settings, maths.transform_points(to_noise, points), frames, self.operator.direction,
+                maths.transform_normals(to_noise, normals, normalize=False), self.weights)
             for frame, offset in offsets:
                 yield frame, self._back(points, offset, from_noise)
             return
@@ -138,21 +139,21 @@ class _Sampler:
             ob = bpy.data.objects[self.name]
             points, normals = evaluated_arrays(self.context, ob, self.count)
             to_noise, from_noise = self._spaces(ob)
-            ((_, offset),) = noise_animation.displacements(
-                self.settings, transforms.transform_points(to_noise, points), [frame], self.operator.direction,
-                transforms.transform_normals(to_noise, normals, normalize=False), self.weights)
+            ((_, offset),) = noise.displacements(
+                self.settings, maths.transform_points(to_noise, points), [frame], self.operator.direction,
+                maths.transform_normals(to_noise, normals, normalize=False), self.weights)
             yield frame, self._back(points, offset, from_noise)
 
     def _spaces(self, ob):
         if self.operator.space == 'WORLD':
             world = _common.world_matrix(ob)
-            return world, linalg.inverse(world)
+            return world, maths.inverse(world)
         return np.eye(4), None
 
     @staticmethod
     def _back(points, offset, from_noise):
         if from_noise is not None:
-            offset = transforms.transform_vectors(from_noise, offset)
+            offset = maths.transform_vectors(from_noise, offset)
         return (points + offset).astype(np.float32)
 
 
@@ -229,7 +230,7 @@ def write_pc2(temporary, sampler, frames, progress):
     """Write every frame of ``sampler`` into the file ``temporary``; returns seconds (noise, writing)."""
     noise_seconds = write_seconds = 0.0
     with open(temporary, "wb") as handle:
-        with pc2.PC2Writer(handle, sampler.count, start_frame=frames[0]) as writer:
+        with PC2Writer(handle, sampler.count, start_frame=frames[0]) as writer:
             start = time.perf_counter()
             for step, (_, positions) in enumerate(sampler.frames(frames)):
                 middle = time.perf_counter()

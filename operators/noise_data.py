@@ -8,7 +8,7 @@ panel copies its settings into them.
 
 import bpy
 
-from ..animtools.noise_animation import MAX_OCTAVES, NoiseSettings
+from ..animtools.noise import MAX_OCTAVES, NoiseSettings
 from . import _common, compat
 
 MODE_ITEMS = [

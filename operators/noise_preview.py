@@ -7,7 +7,7 @@ import bpy
 import numpy as np
 from bpy.app.handlers import persistent
 
-from ..animtools import noise_animation
+from ..animtools import noise
 from ..animtools.errors import AnimToolsError
 from . import _common
 from .noise_bake import PREVIEW_KEY, mesh_arrays, noise_meshes
@@ -29,7 +29,7 @@ def preview_positions(ob, settings, frame, direction):
     """The rest shape of ``ob`` displaced at ``frame`` (float32, (n, 3)); a failure names ``ob``."""
     points, normals = mesh_arrays(ob.data)
     try:
-        ((_, offset),) = noise_animation.displacements(settings, points, [float(frame)], direction, normals)
+        ((_, offset),) = noise.displacements(settings, points, [float(frame)], direction, normals)
     except AnimToolsError as error:
         raise _common.OperatorInputError(f"{ob.name!r}: {error}") from None
     return (points + offset).astype(np.float32)

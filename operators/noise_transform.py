@@ -6,7 +6,7 @@ import math
 import bpy
 import numpy as np
 
-from ..animtools import noise_animation
+from ..animtools import noise
 from . import _common, compat, keyframes
 from .noise_data import NoiseProperties, settings_of
 
@@ -70,7 +70,7 @@ class ANIMTOOLS_OT_bake_noise_transform(NoiseProperties, bpy.types.Operator):
                 raise _common.OperatorInputError(
                     f"{ob.name!r} rotates by {ob.rotation_mode}; noise is keyed on Euler channels")
         frames = _common.frame_range(self.frame_start, self.frame_end)
-        wobble = noise_animation.transform_noise(settings, [ob.name for ob in objects], frames, amplitudes)
+        wobble = noise.transform_noise(settings, [ob.name for ob in objects], frames, amplitudes)
         bases = {(ob.name, path): _base_values(ob, path, frames)
                  for ob in objects for name, path in CHANNELS if name in amplitudes}
         for i, ob in enumerate(objects):

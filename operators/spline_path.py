@@ -5,7 +5,7 @@ import bmesh
 import bpy
 import numpy as np
 
-from ..animtools import paths, splines
+from ..animtools import curves
 from . import _common, compat, keyframes
 
 KIND_ITEMS = [
@@ -86,7 +86,7 @@ def _vertex_points(context):
 
 def write_bezier_curve(name, spline, closed, collection):
     """A new curve object whose single Bezier spline is exactly ``spline``."""
-    co, left, right = splines.bezier_points(spline, closed)
+    co, left, right = curves.bezier_points(spline, closed)
     count = len(co)
     data = bpy.data.curves.new(name, 'CURVE')
     data.dimensions = '3D'
@@ -153,7 +153,7 @@ class ANIMTOOLS_OT_spline_path(bpy.types.Operator):
         needed = 4 if self.kind == 'b_spline' else (3 if self.kind == 'blended_parabolas' else 2)
         if len(points) < needed:
             raise _common.OperatorInputError(f"{self.kind.replace('_', ' ')} needs at least {needed} points, got {len(points)}")
-        spline = paths.path_spline(points, self.kind, self.closed, self.tension, self.continuity, self.bias)
+        spline = curves.path_spline(points, self.kind, self.closed, self.tension, self.continuity, self.bias)
 
         mover = None
         if self.animate:
@@ -166,8 +166,8 @@ class ANIMTOOLS_OT_spline_path(bpy.types.Operator):
                 raise _common.OperatorInputError(f"{mover.name!r} has a parent; clear it to animate in world space")
             frames = _common.frame_range(self.frame_start, self.frame_end)
             ease = (self.ease_in, self.ease_out) if self.timing == 'parabolic' else (0.0, 0.0)
-            positions, tangents = paths.travel(spline, len(frames), self.timing, *ease)
-            rotations = paths.follow_rotations(tangents) if self.follow else None
+            positions, tangents = curves.travel(spline, len(frames), self.timing, *ease)
+            rotations = curves.follow_rotations(tangents) if self.follow else None
 
         if editing:
             # New objects need an Object Mode undo step: an Edit Mode one would not remove them.

@@ -13,7 +13,7 @@ from typing import NamedTuple
 import bpy
 import numpy as np
 
-from ..animtools import splines, tcb
+from ..animtools import curves
 from ..animtools.errors import AnimToolsError
 from . import tcb_data
 
@@ -198,12 +198,12 @@ def plan(fcurve, record, parameters=None, rule=None, end=None, tolerance=None):
     ease_from = np.where(both, settings["ease_from"], 0.0)
     ease_to = np.where(np.concatenate([[False], both[:-1]]), settings["ease_to"], 0.0)
     try:
-        eased = tcb.eased_kochanek_bartels(frames, values, settings["tension"], settings["continuity"],
+        eased = curves.eased_kochanek_bartels(frames, values, settings["tension"], settings["continuity"],
                                            settings["bias"], ease_to, ease_from, rule=rule, end=end)
-        fit = tcb.fit_cubics(eased, tolerance)
+        fit = curves.fit_cubics(eased, tolerance)
     except AnimToolsError as error:
         raise AnimToolsError(f"{describe(fcurve)}: {error}") from None
-    left, right = splines.fcurve_handles(fit.spline)
+    left, right = curves.fcurve_handles(fit.spline)
     knot_is_user = np.isin(fit.spline.knots, frames)
     user_knot = np.flatnonzero(knot_is_user)
     new_knot = np.flatnonzero(~knot_is_user)

@@ -3,24 +3,24 @@
 
 import bpy
 
-from ..animtools import video
+from ..animtools import camera
 from ..animtools.errors import AnimToolsError
 from . import _common
 
 STANDARD_ITEMS = [(entry.name, entry.name.replace("_", " "), entry.description)
-                  for entry in video.STANDARDS.values()]
+                  for entry in camera.STANDARDS.values()]
 
 
 def scene_rate(scene):
     """The scene's exact frame rate ``(numerator, denominator)`` from ``fps`` / ``fps_base``."""
-    return video.rate_from_blender(scene.render.fps, scene.render.fps_base)
+    return camera.rate_from_blender(scene.render.fps, scene.render.fps_base)
 
 
 def current_timecode(scene):
     """SMPTE timecode of the current frame, counted from ``scene.frame_start``
     (drop-frame at 29.97 and 59.94 fps); a message instead when it cannot be told."""
     try:
-        return video.frame_to_timecode(scene.frame_current - scene.frame_start, scene_rate(scene))
+        return camera.frame_to_timecode(scene.frame_current - scene.frame_start, scene_rate(scene))
     except AnimToolsError as error:
         return f"no timecode: {error}"
 
@@ -44,7 +44,7 @@ class ANIMTOOLS_OT_video_preset(bpy.types.Operator):
         _common.check_editable(scene)
         # The core checks everything (the duration against Blender's last frame too)
         # before a single setting is written.
-        settings = video.blender_render_settings(
+        settings = camera.blender_render_settings(
             self.standard, duration_seconds=self.duration if self.duration != 0 else None,
             frame_start=scene.frame_start, last_frame=type(scene).bl_rna.properties["frame_end"].hard_max)
         render = scene.render
@@ -53,7 +53,7 @@ class ANIMTOOLS_OT_video_preset(bpy.types.Operator):
             setattr(render, key, settings[key])
         if "frame_end" in settings:
             scene.frame_end = settings["frame_end"]
-        entry = video.standard(self.standard)
+        entry = camera.standard(self.standard)
         rate = f"{entry.rate[0]}/{entry.rate[1]}" if entry.rate[1] != 1 else str(entry.rate[0])
         self.report({'INFO'}, f"{entry.name}: {entry.width} x {entry.height}, {rate} fps"
                               + (", drop-frame timecode" if entry.drop_frame else ""))

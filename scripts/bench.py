@@ -23,7 +23,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from animtools import geometry, linalg, quaternion_splines, quaternions, tcb  # noqa: E402
+from animtools import curves, maths  # noqa: E402
+
+from animtools.maths import quaternions
 
 CASES = {}
 ANCHOR_SECONDS = 3.0
@@ -71,13 +73,13 @@ def largest_difference(a, b):
 @case("inverse of 4x4 matrices", "numpy.linalg.inv")
 def bench_inverse(scale):
     m = random_transforms(int(1_000_000 * scale), np.random.default_rng(1))
-    return (lambda: linalg.inverse(m)), (lambda: np.linalg.inv(m)), largest_difference
+    return (lambda: maths.inverse(m)), (lambda: np.linalg.inv(m)), largest_difference
 
 
 @case("determinant of 4x4 matrices", "numpy.linalg.det")
 def bench_determinant(scale):
     m = random_transforms(int(1_000_000 * scale), np.random.default_rng(2))
-    return (lambda: linalg.determinant(m)), (lambda: np.linalg.det(m)), largest_difference
+    return (lambda: maths.determinant(m)), (lambda: np.linalg.det(m)), largest_difference
 
 
 @case("quaternion to matrix", "scipy Rotation.as_matrix")
@@ -147,7 +149,7 @@ def bench_closest_points(scale):
         ])
 
     def ours():
-        return geometry.closest_points_between_lines(a, v, b, w).distance
+        return maths.closest_points_between_lines(a, v, b, w).distance
 
     # The distance is well conditioned even for nearly parallel lines, whose
     # closest points mathutils (float32) places far from ours.
@@ -184,7 +186,7 @@ def bench_tcb_evaluation(scale):
     samples = np.linspace(times[0], times[-1], int(1_000_000 * scale))
 
     def ours():
-        return tcb.kochanek_bartels(times, values, *parameters).evaluate(samples)
+        return curves.kochanek_bartels(times, values, *parameters).evaluate(samples)
 
     def theirs():
         curve = splines_package.KochanekBartels(values, times, tcb=parameters.T[1:-1], endconditions="natural")
@@ -211,7 +213,7 @@ def bench_quaternion_tcb(scale):
     samples = np.linspace(1.0, count - 2.0, int(100_000 * scale))
 
     def ours():
-        return quaternion_splines.QuaternionTCB(times, keys, *parameters.T, rule="unadjusted").evaluate(samples)
+        return curves.QuaternionTCB(times, keys, *parameters.T, rule="unadjusted").evaluate(samples)
 
     def theirs():
         curve = package.KochanekBartels([package.UnitQuaternion.from_unit_xyzw(np.roll(k, -1)) for k in keys],
@@ -242,11 +244,11 @@ def hull_case(cloud):
     def setup(scale):
         from scipy.spatial import ConvexHull as Qhull
 
-        from animtools import hull
+        from animtools import bounds
 
         cloud_points = hull_clouds()[cloud]
         points = cloud_points[: int(len(cloud_points) * scale)]
-        return (lambda: hull.convex_hull(points)), (lambda: Qhull(points).vertices), compare_vertex_sets
+        return (lambda: bounds.convex_hull(points)), (lambda: Qhull(points).vertices), compare_vertex_sets
     return setup
 
 
@@ -260,7 +262,7 @@ def bench_hull_bmesh(scale):
         return None
     import bmesh
 
-    from animtools import hull
+    from animtools import bounds
 
     points = hull_clouds()["cube"][: int(1_000_000 * scale)]
 
@@ -274,7 +276,7 @@ def bench_hull_bmesh(scale):
         finally:
             shape.free()
 
-    return (lambda: np.array([len(hull.convex_hull(points).vertices)])), theirs, largest_difference
+    return (lambda: np.array([len(bounds.convex_hull(points).vertices)])), theirs, largest_difference
 
 
 @case("exact bounding sphere, 1e6 points", "MiniballCpp (Gaertner's Miniball, radius rel. diff)")
@@ -392,7 +394,7 @@ def bench_blender_evaluation(scale):
         return None
     times, values, parameters = tcb_keys(200, 9)
     samples = np.linspace(times[0], times[-1], int(20_000 * scale))
-    exact = tcb.kochanek_bartels(times, values, *parameters)
+    exact = curves.kochanek_bartels(times, values, *parameters)
     import bpy
 
     def ours():
@@ -516,7 +518,8 @@ def bench_noise_bake_operator(scale):
 
     import bpy
 
-    from animtools import noise_animation, pc2
+    from animtools import noise
+    from animtools.io import read_pc2
 
     extension_module("operators")
     bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
@@ -531,16 +534,16 @@ def bench_noise_bake_operator(scale):
     normals = np.empty(3 * count)
     grid.data.vertices.foreach_get("co", points)
     grid.data.vertices.foreach_get("normal", normals)
-    settings = noise_animation.NoiseSettings(amplitude=0.1, octaves=6, mode='FRACTAL', speed=0.02,
+    settings = noise.NoiseSettings(amplitude=0.1, octaves=6, mode='FRACTAL', speed=0.02,
                                              loop_period=250.0, frame_start=1.0)
 
     def ours():
         bpy.ops.animtools.bake_noise_displacement(objects=grid.name, filepath=str(folder / "grid.pc2"), **options)
-        return pc2.read_pc2(folder / "grid.pc2")[2]
+        return read_pc2(folder / "grid.pc2")[2]
 
     def theirs():
         frames = np.arange(1.0, 251.0)
-        return [points.reshape(-1, 3) + offset for _, offset in noise_animation.displacements(
+        return [points.reshape(-1, 3) + offset for _, offset in noise.displacements(
             settings, points.reshape(-1, 3), frames, "NORMAL", normals.reshape(-1, 3))]
 
     def compare(cache, positions):
@@ -610,13 +613,13 @@ def ik_summary(chain, targets):
 
 @case("IK, 100 reachable Puma 560 poses", "roboticstoolbox 1.5.0 ikine_LM (own venv; success counts)")
 def bench_inverse_kinematics(scale):
-    from animtools import inverse_kinematics
+    from animtools import kinematics
 
     chain, targets = puma_targets(max(int(100 * scale), 2))
     anchor = run_rtb("ikine", robot="puma560", targets=targets)
     if anchor is None:
         return None
-    ours = lambda: [inverse_kinematics.solve_ik(chain, t) for t in targets]  # noqa: E731
+    ours = lambda: [kinematics.solve_ik(chain, t) for t in targets]  # noqa: E731
     return ours, Measured(float(anchor["seconds"].sum()), int(anchor["success"].sum())), ik_summary(chain, targets)
 
 
@@ -627,7 +630,7 @@ def bench_inverse_kinematics_blender(scale):
     import bpy
     import mathutils
 
-    from animtools import inverse_kinematics, rigging
+    from animtools import kinematics
 
     chain, targets = puma_targets(max(int(100 * scale), 2))
     extension_module("operators")
@@ -647,14 +650,14 @@ def bench_inverse_kinematics_blender(scale):
             for bone in bones:
                 bone.rotation_euler[2] = 0.0
             # The IK target is the tool bone's frame: bone y along the tool's z.
-            goal.matrix_world = mathutils.Matrix((target @ rigging.TOOL_CORRECTION).tolist())
+            goal.matrix_world = mathutils.Matrix((target @ kinematics.TOOL_CORRECTION).tolist())
             bpy.context.view_layer.update()
-            pose = np.array(armature.pose.bones[dh.tool_bone].matrix) @ rigging.TOOL_CORRECTION.T
-            error = inverse_kinematics.rotation_vector(target[:3, :3] @ pose[:3, :3].T)
+            pose = np.array(armature.pose.bones[dh.tool_bone].matrix) @ kinematics.TOOL_CORRECTION.T
+            error = kinematics.rotation_vector(target[:3, :3] @ pose[:3, :3].T)
             reached += bool(np.linalg.norm(pose[:3, 3] - target[:3, 3]) < 1e-4 and np.linalg.norm(error) < 1e-3)
         return reached
 
-    ours = lambda: [inverse_kinematics.solve_ik(chain, t) for t in targets]  # noqa: E731
+    ours = lambda: [kinematics.solve_ik(chain, t) for t in targets]  # noqa: E731
     return ours, theirs, ik_summary(chain, targets)
 
 

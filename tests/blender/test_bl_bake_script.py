@@ -113,7 +113,7 @@ def test_noise_bakes_run_in_parallel_and_play_back_from_their_caches(tmp_path, c
         _, stderr = process.communicate(timeout=300)
         assert process.returncode == 0, stderr
     caches = [tmp_path / "cache" / f"{path.stem}_Rock.pc2" for path in files]
-    samples = [core.pc2.read_pc2(cache)[2] for cache in caches]
+    samples = [core.io.read_pc2(cache)[2] for cache in caches]
     assert samples[0].shape == (12, 42, 3) and not np.array_equal(samples[0], samples[1])
     bpy.ops.wm.open_mainfile(filepath=str(files[1]))
     rock = bpy.data.objects["Rock"]

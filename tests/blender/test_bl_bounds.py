@@ -67,10 +67,10 @@ def test_hull_matches_the_core_and_contains_every_vertex(core):
     blob = mesh_object("Blob", rng.normal(size=(400, 3)))
     bpy.ops.animtools.convex_hull(objects="Blob")
     (result,) = created()
-    expected = core.hull.convex_hull(world_points(blob))
+    expected = core.bounds.convex_hull(world_points(blob))
     assert result["volume"] == pytest.approx(expected.volume, rel=1e-9)
     assert len(result.data.vertices) == len(expected.vertices)
-    written = core.hull.convex_hull(np.array([tuple(v.co) for v in result.data.vertices]))
+    written = core.bounds.convex_hull(np.array([tuple(v.co) for v in result.data.vertices]))
     assert np.all(written.contains(world_points(blob), tolerance=1e-5))
 
 
@@ -89,7 +89,7 @@ def test_sphere_is_the_cores_and_the_mesh_encloses_it(core, method):
     assert empty["radius"] >= float(exact.radius) * (1 - 1e-9)
     assert np.all(np.linalg.norm(points - np.array(empty.location), axis=1) <= empty["radius"] * (1 + 1e-6))
     shell_points = np.array([tuple(shell.matrix_world @ v.co) for v in shell.data.vertices])
-    assert np.all(core.hull.convex_hull(shell_points).contains(points, tolerance=1e-5))
+    assert np.all(core.bounds.convex_hull(shell_points).contains(points, tolerance=1e-5))
 
 
 @pytest.mark.parametrize("parent", [False, True])
@@ -110,7 +110,7 @@ def test_a_kilometre_sphere_is_drawn_by_its_scale_not_a_capped_display_size(core
     np.testing.assert_allclose(world[:3, 3], empty["center"], rtol=1e-6)
     assert empty["radius"] == pytest.approx(3e5, rel=1e-9)
     shell_points = np.array([tuple(shell.matrix_world @ v.co) for v in shell.data.vertices])
-    assert np.all(core.hull.convex_hull(shell_points).contains(world_points(blob), tolerance=1e-2))
+    assert np.all(core.bounds.convex_hull(shell_points).contains(world_points(blob), tolerance=1e-2))
 
 
 def test_a_sphere_beyond_single_precision_is_refused_before_anything_is_made(core):
@@ -149,7 +149,7 @@ def test_boxes_contain_the_mesh_and_the_oriented_one_is_smaller(core, kind):
     points = world_points(cube)
     corners = np.array([tuple(v.co) for v in box.data.vertices])
     assert len(box.data.vertices) == 8 and len(box.data.polygons) == 6
-    assert np.all(core.hull.convex_hull(corners).contains(points, tolerance=1e-5))
+    assert np.all(core.bounds.convex_hull(corners).contains(points, tolerance=1e-5))
     aabb_volume = float(core.bounds.aabb(points).volume)
     if kind == "OBB":
         assert box["volume"] == pytest.approx(8.0, rel=1e-3)
@@ -164,7 +164,7 @@ def test_slabs_make_a_kdop_that_contains_the_mesh(core):
     (kdop,) = created()
     assert kdop["planes"] == 26
     corners = np.array([tuple(v.co) for v in kdop.data.vertices])
-    assert np.all(core.hull.convex_hull(corners).contains(world_points(blob), tolerance=1e-5))
+    assert np.all(core.bounds.convex_hull(corners).contains(world_points(blob), tolerance=1e-5))
 
 
 def test_modifiers_are_bounded_when_asked(core):

@@ -103,12 +103,12 @@ def test_noisy_pixels_give_the_cores_error_and_update_a_named_camera(core, make_
     assert bpy.ops.animtools.calibrate_camera(csv_path=str(path), camera="Shot") == {'FINISHED'}
     assert "Calibrated Camera" not in bpy.data.objects
     located = np.array([tuple(ob.matrix_world.translation) for ob in empties])
-    expected = core.calibration.calibrate(located, noisy, 1280, 720)
+    expected = core.camera.calibrate(located, noisy, 1280, 720)
     assert existing["animtools_reprojection_rms"] == pytest.approx(expected.rms, rel=1e-9)
     assert 0.1 < expected.rms < 2.0
     bpy.context.view_layer.update()
     reprojected = pixels_of(bpy.context.scene, existing, POINTS)
-    np.testing.assert_allclose(reprojected, core.calibration.project(located, expected), atol=1e-2)
+    np.testing.assert_allclose(reprojected, core.camera.project(located, expected), atol=1e-2)
 
 
 def test_csv_without_header_and_list_agree(make_empty, tmp_path):
@@ -237,7 +237,7 @@ def test_a_poorly_determined_camera_is_kept_with_a_warning(core, make_empty, tmp
     path = tmp_path / "slab.csv"
     write_csv(path, empties, noisy)
     located = np.array([tuple(ob.matrix_world.translation) for ob in empties])
-    expected = core.calibration.calibrate(located, noisy, 1920, 1080)
+    expected = core.camera.calibrate(located, noisy, 1920, 1080)
     assert expected.warnings, "the case must be in the warning band"
     assert bpy.ops.animtools.calibrate_camera(csv_path=str(path)) == {'FINISHED'}
     camera = bpy.data.objects["Calibrated Camera"]

@@ -58,7 +58,7 @@ def scene_snapshot():
 def test_evaluated_pose_matches_forward_kinematics(core, preset):
     ob = build(preset)
     chain = core.kinematics.PRESETS[preset]
-    layout = core.rigging.bone_layout(chain)
+    layout = core.kinematics.bone_layout(chain)
     assert len(ob.data.bones) == chain.n + 1
     rest = np.array([np.array(ob.data.bones[name].matrix_local) for name in bone_names(ob)])
     np.testing.assert_allclose(rest, layout.rest, atol=1e-5)
@@ -66,7 +66,7 @@ def test_evaluated_pose_matches_forward_kinematics(core, preset):
     for _ in range(4):
         q = random_q(chain, rng)
         set_joints(q)
-        np.testing.assert_allclose(pose_matrices(ob), core.rigging.posed_bones(chain, q, layout), atol=1e-5)
+        np.testing.assert_allclose(pose_matrices(ob), core.kinematics.posed_bones(chain, q, layout), atol=1e-5)
         # The tool bone's origin and frame are the core's tool pose (bone y = tool z).
         tool = tool_world(ob)
         expected = np.array(ob.matrix_world) @ chain.tool_pose(q)
@@ -102,8 +102,8 @@ def test_limits_are_constraints_that_clamp_like_the_core(core):
     q = np.array([0.3, 0.2, -0.1, 0.5, 0.4, 1.0, 0.2])
     for value, row in zip(q, ob.animtools_dh.joints):
         ob.pose.bones[row.bone].rotation_euler[2] = value
-    layout = core.rigging.bone_layout(chain)
-    np.testing.assert_allclose(pose_matrices(ob), core.rigging.posed_bones(chain, chain.clamp(q), layout), atol=1e-5)
+    layout = core.kinematics.bone_layout(chain)
+    np.testing.assert_allclose(pose_matrices(ob), core.kinematics.posed_bones(chain, chain.clamp(q), layout), atol=1e-5)
 
 
 def test_stanford_prismatic_limits_and_wide_revolute_ranges(core):
@@ -139,10 +139,10 @@ def test_rebuild_keeps_joint_animation_and_follows_renames(core):
     assert ob.animtools_dh.joints[1].bone == "shoulder" and "joint2" not in ob.data.bones
     edited = core.kinematics.PRESETS["puma560"]
     edited = edited.replace(joints=tuple(j.replace(a=0.5) if i == 2 else j for i, j in enumerate(edited.joints)))
-    layout = core.rigging.bone_layout(edited)
+    layout = core.kinematics.bone_layout(edited)
     for frame, q in poses.items():
         bpy.context.scene.frame_set(frame)
-        np.testing.assert_allclose(pose_matrices(ob), core.rigging.posed_bones(edited, q, layout), atol=1e-5)
+        np.testing.assert_allclose(pose_matrices(ob), core.kinematics.posed_bones(edited, q, layout), atol=1e-5)
 
 
 def test_export_then_import_round_trips_exactly(core, tmp_path):
@@ -394,7 +394,7 @@ def test_a_cancelled_ik_bake_keys_nothing_and_leaves_the_frame(addon_package):
 
 def test_from_axes_turns_about_the_empties_z_axes(core, make_empty):
     chain = core.kinematics.PRESETS["puma560"]
-    points, directions = core.dh_axes.joint_axes(chain)
+    points, directions = core.kinematics.joint_axes(chain)
     import mathutils
 
     for i, (point, direction) in enumerate(zip(points, directions)):
@@ -408,8 +408,8 @@ def test_from_axes_turns_about_the_empties_z_axes(core, make_empty):
     q = random_q(chain, np.random.default_rng(4))
     set_joints(q)
     built = chain_of(core, ob)
-    got_points, got_directions = core.dh_axes.joint_axes(built, q)
-    want_points, want_directions = core.dh_axes.joint_axes(chain, q)
+    got_points, got_directions = core.kinematics.joint_axes(built, q)
+    want_points, want_directions = core.kinematics.joint_axes(chain, q)
     np.testing.assert_allclose(got_directions, want_directions, atol=1e-6)
     # Same lines: the offset between the points lies along the axis.
     offsets = got_points - want_points

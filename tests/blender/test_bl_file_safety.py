@@ -179,7 +179,7 @@ def test_names_that_clean_alike_get_caches_of_their_own(core, tmp_path):
     for index, path in enumerate(paths):
         rest = np.empty(3 * 25)
         bpy.data.objects[names[index]].data.vertices.foreach_get("co", rest)
-        first_frame = core.pc2.read_pc2(path)[2][0]
+        first_frame = core.io.read_pc2(path)[2][0]
         # Each cache holds its own object's shape (the grids differ in size).
         assert np.abs(first_frame - rest.reshape(-1, 3)).max() <= SETTINGS["amplitude"] * 1.0001
 
@@ -218,7 +218,7 @@ def test_a_full_disk_mid_bake_keeps_the_old_caches(core, tmp_path, monkeypatch, 
     template = str(tmp_path / "{object}.pc2")
     bpy.ops.animtools.bake_noise_displacement(objects="A,B", filepath=template, **SETTINGS)
     before = {name: (tmp_path / f"{name}.pc2").read_bytes() for name in "AB"}
-    pc2 = importlib.import_module(f"{addon_package}.animtools.pc2")
+    pc2 = importlib.import_module(f"{addon_package}.animtools.io._pc2")
     real_write, written = pc2.PC2Writer.write, []
 
     def write_until_full(self, points):

@@ -45,9 +45,9 @@ SETTINGS = dict(amplitude=0.3, frequency=1.5, octaves=3, mode='FRACTAL', seed=7,
 
 def expected(core, ob, direction='NORMAL', frames=range(2, 11)):
     points, normals = rest_arrays(ob)
-    settings = core.noise_animation.NoiseSettings(amplitude=0.3, frequency=1.5, octaves=3, mode='FRACTAL', seed=7,
+    settings = core.noise.NoiseSettings(amplitude=0.3, frequency=1.5, octaves=3, mode='FRACTAL', seed=7,
                                                   speed=0.1, loop_period=8.0, frame_start=2.0)
-    out = core.noise_animation.displacements(settings, points, np.array(list(frames), float), direction, normals)
+    out = core.noise.displacements(settings, points, np.array(list(frames), float), direction, normals)
     return {int(frame): (points + offset).astype(np.float32) for frame, offset in out}
 
 
@@ -57,7 +57,7 @@ def test_pc2_bake_plays_back_exactly(core, tmp_path, direction):
     want = expected(core, ob, direction)
     path = tmp_path / "grid.pc2"
     assert bpy.ops.animtools.bake_noise_displacement(filepath=str(path), direction=direction, **SETTINGS) == {'FINISHED'}
-    start, _, samples = core.pc2.read_pc2(path)
+    start, _, samples = core.io.read_pc2(path)
     assert samples.shape == (9, len(ob.data.vertices), 3) and start == 2.0
     modifier = ob.modifiers["AnimTools Noise Cache"]
     assert modifier.type == 'MESH_CACHE' and modifier.cache_format == 'PC2'
@@ -129,7 +129,7 @@ def test_vertex_group_masks_the_displacement(core, tmp_path):
     group.add([0, 1, 2], 1.0, 'REPLACE')
     path = tmp_path / "m.pc2"
     assert bpy.ops.animtools.bake_noise_displacement(filepath=str(path), vertex_group="Mask", **SETTINGS) == {'FINISHED'}
-    _, _, samples = core.pc2.read_pc2(path)
+    _, _, samples = core.io.read_pc2(path)
     rest, _ = rest_arrays(ob)
     moved = np.any(samples != rest.astype(np.float32), axis=(0, 2))
     assert set(np.flatnonzero(moved)) <= {0, 1, 2} and moved[:3].any()
@@ -172,10 +172,10 @@ def test_panel_settings_reach_both_bake_buttons(addon_package):
 def test_transform_noise_keys_follow_the_core_and_differ_per_object(core, make_empty):
     a, b = make_empty("A", location=(1.0, 2.0, 3.0)), make_empty("B")
     assert bpy.ops.animtools.bake_noise_transform(location=0.5, rotation=0.2, scale=0.0, **SETTINGS) == {'FINISHED'}
-    settings = core.noise_animation.NoiseSettings(amplitude=0.3, frequency=1.5, octaves=3, mode='FRACTAL', seed=7,
+    settings = core.noise.NoiseSettings(amplitude=0.3, frequency=1.5, octaves=3, mode='FRACTAL', seed=7,
                                                   speed=0.1, loop_period=8.0, frame_start=2.0)
     frames = np.arange(2.0, 11.0)
-    wobble = core.noise_animation.transform_noise(settings, ["A", "B"], frames, {"location": 0.5, "rotation": 0.2})
+    wobble = core.noise.transform_noise(settings, ["A", "B"], frames, {"location": 0.5, "rotation": 0.2})
     for frame in (2, 7):
         bpy.context.scene.frame_set(frame)
         np.testing.assert_allclose(np.array(a.location), np.array([1.0, 2.0, 3.0]) + wobble["location"][0, frame - 2],
@@ -319,9 +319,9 @@ def test_preview_leaves_vertices_in_no_face_in_place(core):
     assert bpy.ops.animtools.noise_preview() == {'FINISHED'}
     points, normals = rest_arrays(ob)
     normals[count:] = 0.0
-    settings = core.noise_animation.NoiseSettings(amplitude=0.3, frequency=1.5, octaves=3, mode='FRACTAL', seed=7,
+    settings = core.noise.NoiseSettings(amplitude=0.3, frequency=1.5, octaves=3, mode='FRACTAL', seed=7,
                                                   speed=0.1, loop_period=8.0, frame_start=2.0)
-    ((_, offset),) = core.noise_animation.displacements(settings, points, [4.0], 'NORMAL', normals)
+    ((_, offset),) = core.noise.displacements(settings, points, [4.0], 'NORMAL', normals)
     shown = evaluated_points(ob)
     np.testing.assert_allclose(shown, points + offset, atol=1e-6)
     np.testing.assert_array_equal(shown[count:], points[count:])

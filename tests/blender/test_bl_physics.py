@@ -85,7 +85,7 @@ def test_matches_the_core_on_a_sphere_and_reads_the_selection(core, addon):
     bpy.ops.animtools.mass_properties(density=7.0)
     vertices, triangles = addon("mass_properties").world_triangles(bpy.context, ball, True)
     assert len(triangles) == 24 * 10 * 2 + 2 * 24
-    expected = core.physics.mesh_mass_properties(vertices, triangles, 7.0)
+    expected = core.dynamics.mesh_mass_properties(vertices, triangles, 7.0)
     assert ball["animtools_mass"] == pytest.approx(expected.mass, rel=1e-12)
     np.testing.assert_allclose(ball["animtools_inertia"], expected.inertia.reshape(-1), rtol=1e-12)
     # A 24 x 12 UV sphere is a little smaller than the sphere it approximates.
@@ -207,7 +207,7 @@ def test_mass_property_and_drag_give_stokes_fall(core, addon):
     for ob, mass in ((heavy, 4.0), (light, 0.5)):
         frames, values = location_keys(addon, ob)
         t = (frames - 1) / 24.0
-        position, _ = core.physics.stokes_fall(t, mass, 1.5, position0=(0.0, 0.0, 100.0))
+        position, _ = core.dynamics.stokes_fall(t, mass, 1.5, position0=(0.0, 0.0, 100.0))
         np.testing.assert_allclose(values[:, 2], position[:, 2], atol=3e-5)
     # Terminal speeds m g / K n differ eightfold: the masses were read.
     assert location_keys(addon, heavy)[1][-1, 2] < location_keys(addon, light)[1][-1, 2] - 5.0
@@ -219,7 +219,7 @@ def test_damped_spring_is_the_closed_form(core, addon):
     bpy.ops.animtools.bake_dynamics(method='rk4', substeps=8, mass=2.0, velocity=(3.0, 0.0, 0.0),
                                     gravity=(0.0, 0.0, 0.0), stiffness=50.0, damping=1.0, use_ground=False)
     frames, values = location_keys(addon, ob)
-    x, _ = core.physics.damped_oscillator((frames - 1) / 24.0, 0.0, 3.0, 50.0, 1.0, 2.0)
+    x, _ = core.dynamics.damped_oscillator((frames - 1) / 24.0, 0.0, 3.0, 50.0, 1.0, 2.0)
     np.testing.assert_allclose(values[:, 0], x, atol=1e-5)
 
 

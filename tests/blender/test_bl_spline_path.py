@@ -36,7 +36,7 @@ def test_curve_is_exactly_the_spline(core, markers, kind, closed):
     names = ",".join(ob.name for ob in markers)
     assert bpy.ops.animtools.spline_path(objects=names, kind=kind, closed=closed, tension=0.3) == {'FINISHED'}
     path = next(ob for ob in bpy.data.objects if ob.name.startswith("Path"))
-    spline = core.paths.path_spline(np.array(POINTS), kind, closed, tension=0.3)
+    spline = core.curves.path_spline(np.array(POINTS), kind, closed, tension=0.3)
     u = np.linspace(0, 1, 9)
     expected = np.array([spline.evaluate(spline.knots[i] + u * (spline.knots[i + 1] - spline.knots[i]))
                          for i in range(len(spline.knots) - 1)])
@@ -48,8 +48,8 @@ def test_animated_object_moves_at_constant_speed_and_follows_the_tangent(core, m
     names = ",".join(ob.name for ob in markers)
     bpy.ops.animtools.spline_path(objects=names, kind="centripetal", animate="Mover", frame_start=1,
                                   frame_end=41, follow=True)
-    spline = core.paths.path_spline(np.array(POINTS), "centripetal")
-    table = core.paths.arc_length_table(spline)
+    spline = core.curves.path_spline(np.array(POINTS), "centripetal")
+    table = core.curves.arc_length_table(spline)
     positions, heading = [], []
     for frame in range(1, 42):
         bpy.context.scene.frame_set(frame)

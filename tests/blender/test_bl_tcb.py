@@ -44,7 +44,7 @@ def test_blender_plays_the_exact_kochanek_bartels_curve(core, modules, animated)
     for index in range(3):
         # End keys take no TCB of their own (one neighbour only).
         parameters = [np.array([0, p, p, p, 0]) for p in (0.3, -0.2, 0.4)]
-        expected = core.tcb.kochanek_bartels(FRAMES, VALUES[index], *parameters)
+        expected = core.curves.kochanek_bartels(FRAMES, VALUES[index], *parameters)
         error = np.abs(blender_samples(curve(modules, animated, index), SAMPLES) - expected.evaluate(SAMPLES))
         assert error.max() < 1e-5  # float32 storage of keys and handles
     fcurve = curve(modules, animated)
@@ -75,7 +75,7 @@ def test_ease_is_within_its_reported_bound_and_reapplying_does_not_pile_up_keys(
     count = len(fcurve.keyframe_points)
     assert count > len(FRAMES) and len(record.inserted) == count - len(FRAMES)
     assert {key.type for key in fcurve.keyframe_points if key.co[0] not in FRAMES} == {'GENERATED'}
-    eased = core.tcb.eased_kochanek_bartels(FRAMES, VALUES[0], ease_to=[0, .5, .5, .5, .5],
+    eased = core.curves.eased_kochanek_bartels(FRAMES, VALUES[0], ease_to=[0, .5, .5, .5, .5],
                                             ease_from=[.3, .3, .3, .3, 0])
     error = np.abs(blender_samples(fcurve, SAMPLES) - eased.evaluate(SAMPLES)).max()
     assert record.max_error <= 1e-3
@@ -93,7 +93,7 @@ def test_moving_a_key_solves_the_curve_again(core, modules, animated):
     frames = FRAMES.copy()
     values = VALUES[0].copy()
     frames[2], values[2] = 16.0, 5.0
-    expected = core.tcb.kochanek_bartels(frames, values, 0.0, 0.0, [0, .2, .2, .2, 0])
+    expected = core.curves.kochanek_bartels(frames, values, 0.0, 0.0, [0, .2, .2, .2, 0])
     error = np.abs(blender_samples(fcurve, SAMPLES) - expected.evaluate(SAMPLES)).max()
     assert error < 1e-5
 
@@ -108,7 +108,7 @@ def test_editing_a_stored_key_updates_the_curve(core, modules, animated):
     animated.animation_data.action.update_tag()
     bpy.context.view_layer.update()
     tension = np.array([0, 0, 0.9, 0, 0])
-    expected = core.tcb.kochanek_bartels(FRAMES, VALUES[0], tension)
+    expected = core.curves.kochanek_bartels(FRAMES, VALUES[0], tension)
     assert np.abs(blender_samples(fcurve, SAMPLES) - expected.evaluate(SAMPLES)).max() < 1e-5
 
 
@@ -210,7 +210,7 @@ def test_refresh_reports_and_keeps_a_record_whose_curve_is_gone(core, modules, a
     assert "Solved 2 TCB curve(s); kept the settings of 1 whose F-curve is gone: 'MoverAction' location[2]" in report
     records = animated.animation_data.action.animtools_tcb
     assert sorted(r.array_index for r in records) == [0, 1, 2]
-    expected = core.tcb.kochanek_bartels(FRAMES, VALUES[0], [0, -0.5, 0.3, 0.3, 0])
+    expected = core.curves.kochanek_bartels(FRAMES, VALUES[0], [0, -0.5, 0.3, 0.3, 0])
     assert np.abs(blender_samples(curve(modules, animated), SAMPLES) - expected.evaluate(SAMPLES)).max() < 1e-5
 
 
@@ -227,7 +227,7 @@ def test_a_record_whose_slot_is_not_the_curves_still_pairs_with_it(core, modules
     assert record is not None and record.array_index == 1
     record.keys[1].tension = 0.6
     assert bpy.ops.animtools.tcb_refresh() == {'FINISHED'}
-    eased = core.tcb.eased_kochanek_bartels(FRAMES, VALUES[1], tension=[0, 0.6, 0, 0, 0], ease_from=0.5)
+    eased = core.curves.eased_kochanek_bartels(FRAMES, VALUES[1], tension=[0, 0.6, 0, 0, 0], ease_from=0.5)
     assert np.abs(blender_samples(curve(modules, animated, 1), SAMPLES) - eased.evaluate(SAMPLES)).max() < 1e-3 + 1e-5
     bpy.ops.animtools.tcb_interpolate(object="Mover", tolerance=1e-3, ease_from=0.5)
     assert [len(curve(modules, animated, index).keyframe_points) for index in range(3)] == counts

@@ -50,7 +50,7 @@ def save(path):
 
 
 def _eased_error(modules, fcurve, values, tension=0.0):
-    eased = modules["core"].tcb.eased_kochanek_bartels(FRAMES, values, tension=tension, **EASE)
+    eased = modules["core"].curves.eased_kochanek_bartels(FRAMES, values, tension=tension, **EASE)
     played = np.array([fcurve.evaluate(frame) for frame in SAMPLES])
     return float(np.abs(played - eased.evaluate(SAMPLES)).max())
 

@@ -28,10 +28,10 @@ def test_ntsc_sets_raster_pixel_aspect_rate_and_a_minute_of_frames(core):
     assert (render.pixel_aspect_x, render.pixel_aspect_y) == pytest.approx((1.0, 1.1), rel=1e-6)
     assert render.fps == 30
     assert render.fps / render.fps_base == pytest.approx(30000 / 1001, rel=1e-7)
-    assert core.video.rate_from_blender(render.fps, render.fps_base) == (30000, 1001)
+    assert core.camera.rate_from_blender(render.fps, render.fps_base) == (30000, 1001)
     # 60 s at 29.97 fps is round(1798.2) = 1798 frames from frame 101.
     assert (scene.frame_start, scene.frame_end) == (101, 101 + 1798 - 1)
-    expected = core.video.blender_render_settings('NTSC', 60.0, frame_start=101)
+    expected = core.camera.blender_render_settings('NTSC', 60.0, frame_start=101)
     assert scene.frame_end == expected["frame_end"]
 
 
@@ -39,14 +39,14 @@ def test_ntsc_sets_raster_pixel_aspect_rate_and_a_minute_of_frames(core):
 def test_every_setting_is_the_cores(core, name):
     scene = bpy.context.scene
     bpy.ops.animtools.video_preset(standard=name, duration=10.0)
-    expected = core.video.blender_render_settings(name, 10.0, frame_start=scene.frame_start)
+    expected = core.camera.blender_render_settings(name, 10.0, frame_start=scene.frame_start)
     render = scene.render
     for key in ("resolution_x", "resolution_y", "fps"):
         assert getattr(render, key) == expected[key]
     for key in ("pixel_aspect_x", "pixel_aspect_y", "fps_base"):
         assert getattr(render, key) == pytest.approx(expected[key], rel=1e-6)
     assert scene.frame_end == expected["frame_end"]
-    assert core.video.rate_from_blender(render.fps, render.fps_base) == core.video.standard(name).rate
+    assert core.camera.rate_from_blender(render.fps, render.fps_base) == core.camera.standard(name).rate
 
 
 def test_zero_duration_keeps_the_frame_range():

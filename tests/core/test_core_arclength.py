@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.integrate import quad
 
-from animtools import arclength as A
+from animtools.curves import _arclength as A
 from animtools.errors import AnimToolsError, DegenerateGeometryError, InvalidInputError
 
 SETTINGS = settings(deadline=None, max_examples=60)

@@ -27,7 +27,7 @@ from scipy.optimize import minimize, nnls
 from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
-from animtools import bounds
+from animtools.bounds import _bounds as bounds
 from animtools.errors import DegenerateGeometryError, InvalidInputError
 
 import _miniball_oracle
@@ -625,10 +625,14 @@ def test_oriented_box_within_one_percent_of_brute_force_on_other_shapes(shape):
     assert box.volume <= brute_force_box_volume(points, rotations=10000, refine=8) * 1.01
 
 
-def test_oriented_box_without_the_hull_module(monkeypatch):
+def test_oriented_box_without_a_hull_falls_back_and_a_broken_hull_is_not_hidden(monkeypatch):
     points = bumpy_shape(3, n=1500)
     with_hull = bounds.oriented_box(points)
-    monkeypatch.setattr(bounds, "_convex_hull", None)
+
+    def flat_hull(points):
+        raise DegenerateGeometryError("flat")
+
+    monkeypatch.setattr(bounds, "convex_hull", flat_hull)
     without = bounds.oriented_box(points)
     assert_valid_box(without, points)
     assert without.volume == pytest.approx(with_hull.volume, rel=0.01)
@@ -636,8 +640,11 @@ def test_oriented_box_without_the_hull_module(monkeypatch):
     def broken_hull(points):
         raise RuntimeError("half-written")
 
-    monkeypatch.setattr(bounds, "_convex_hull", broken_hull)
-    assert bounds.oriented_box(points).volume == pytest.approx(without.volume, rel=1e-12)
+    # Only "no 3-D hull" falls back; any other hull error is a bug to surface.
+    monkeypatch.setattr(bounds, "convex_hull", broken_hull)
+    with pytest.raises(RuntimeError, match="half-written"):
+        bounds.oriented_box(points)
+    monkeypatch.undo()
     # A slab: its thin side's hull vertices have tiny normal cones, which
     # direction sampling misses; they must be found again.
     rng = np.random.default_rng(3)
@@ -750,7 +757,7 @@ def test_the_box_search_looks_at_a_capped_subset_of_a_dense_hull(monkeypatch):
     # Past _HULL_POINTS the hull is not even built: directional extremes stand in.
     def no_hull(points):
         raise AssertionError("the hull of a cloud this large must not be built")
-    monkeypatch.setattr(bounds, "_convex_hull", no_hull)
+    monkeypatch.setattr(bounds, "convex_hull", no_hull)
     big = np.repeat(sphere, bounds._HULL_POINTS // 6000 + 1, axis=0)
     assert len(bounds._search_subset(big)) <= 2 * bounds._SEARCH_POINTS
 

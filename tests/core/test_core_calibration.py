@@ -12,9 +12,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from animtools import calibration
+from animtools.camera import _calibration as calibration
 from animtools.errors import DegenerateGeometryError, InvalidInputError
-from animtools.linalg import nearest_rotation
+from animtools.maths import nearest_rotation
 
 WIDTH, HEIGHT = 1920, 1080
 

@@ -16,7 +16,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from animtools.dh_axes import frames_from_axes, joint_axes
+from animtools.kinematics import frames_from_axes, joint_axes
 from animtools.errors import DegenerateGeometryError, InvalidInputError
 from animtools.kinematics import PRESETS, DHChain, Joint, planar_arm
 

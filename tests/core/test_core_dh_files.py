@@ -17,6 +17,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from animtools import kinematics as K
+from animtools.kinematics import _chains
 from animtools.errors import InvalidInputError
 from animtools.kinematics import PRESETS, DHChain
 
@@ -143,7 +144,7 @@ def test_joint_count_is_capped_before_anything_is_built():
 
 
 def test_the_cap_is_read_when_called(monkeypatch):
-    monkeypatch.setattr(K, "MAX_FILE_JOINTS", 2)
+    monkeypatch.setattr(_chains, "MAX_FILE_JOINTS", 2)
     with pytest.raises(InvalidInputError, match="at most 2"):
         K.from_csv("a,alpha,d,theta\n" + "0,0,0,0\n" * 3)
 

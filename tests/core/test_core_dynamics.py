@@ -5,22 +5,23 @@ reporting, instability detection and bad input."""
 import numpy as np
 import pytest
 
-from animtools import dynamics, integrators, physics
+from animtools import dynamics
+from animtools.dynamics import _point_masses
 from animtools.errors import InvalidInputError, UnstableIntegrationError
 
-G = physics.STANDARD_GRAVITY
+G = dynamics.STANDARD_GRAVITY
 GRAVITY = (0.0, 0.0, -G)
 
 
-@pytest.mark.parametrize("method", integrators.SECOND_ORDER_METHODS)
+@pytest.mark.parametrize("method", dynamics.SECOND_ORDER_METHODS)
 def test_free_fall_matches_projectile(method):
     p0 = np.array([[0.0, 0.0, 5.0], [1.0, 2.0, 3.0]])
     v0 = np.array([[1.0, 0.0, 2.0], [0.0, -1.0, 0.0]])
     result = dynamics.simulate_point_masses(p0, v0, [1.0, 3.0], frame_count=25, fps=24, substeps=8, method=method)
     assert result.positions.shape == (25, 2, 3) and result.step == pytest.approx(1 / 192)
-    p, v = physics.projectile(result.times[:, None], p0, v0)
+    p, v = dynamics.projectile(result.times[:, None], p0, v0)
     error = np.max(np.abs(result.positions - p))
-    if integrators.METHODS[method].order >= 2:
+    if dynamics.METHODS[method].order >= 2:
         assert error < 1e-10
         assert abs(result.relative_energy_drift) < 1e-10
     else:
@@ -85,9 +86,9 @@ def test_spring_damper_matches_damped_oscillator(method, atol, damping):
     t = result.times
     # Gravity moves the equilibrium down by m g / k.
     sag = m * G / k
-    x, _ = physics.damped_oscillator(t, 0.3, 0.0, k, damping, m)
-    y, _ = physics.damped_oscillator(t, 0.0, 0.5, k, damping, m)
-    z, _ = physics.damped_oscillator(t, sag, 0.0, k, damping, m)
+    x, _ = dynamics.damped_oscillator(t, 0.3, 0.0, k, damping, m)
+    y, _ = dynamics.damped_oscillator(t, 0.0, 0.5, k, damping, m)
+    z, _ = dynamics.damped_oscillator(t, sag, 0.0, k, damping, m)
     expected = np.stack((x, y, 2.0 - sag + z), axis=-1)
     np.testing.assert_allclose(result.positions[:, 0], expected, atol=atol)
     # Damping only takes energy out.
@@ -161,11 +162,11 @@ def test_a_run_beyond_the_step_limits_is_refused_before_it_starts():
     with pytest.raises(InvalidInputError, match=r"249 frames x 100000 substeps is 24,900,000 integration steps.*"
                                                 r"at most 4,016 substeps"):
         dynamics.simulate_point_masses([[0.0, 0.0, 1.0]], frame_count=250, substeps=100_000)
-    many = np.zeros((dynamics.MAX_OBJECT_STEPS // 1000 + 1, 3))
+    many = np.zeros((_point_masses.MAX_OBJECT_STEPS // 1000 + 1, 3))
     with pytest.raises(InvalidInputError, match="object-steps"):
         dynamics.simulate_point_masses(many, frame_count=11, substeps=100)
     # At the limit itself the run goes ahead (2 frames: one frame of MAX_STEPS substeps is allowed).
-    dynamics._check_work(2, dynamics.MAX_STEPS, 1)
+    _point_masses._check_work(2, _point_masses.MAX_STEPS, 1)
 
 
 def test_progress_counts_every_step_and_may_stop_the_run():

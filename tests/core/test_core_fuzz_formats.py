@@ -21,9 +21,9 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from animtools import pc2
+from animtools.io import MAGIC, read_pc2
 from animtools.errors import AnimToolsError
-from animtools.kinematics import CSV_COLUMNS, DHChain
+from animtools.kinematics._chains import CSV_COLUMNS, DHChain
 
 FUZZ = settings(max_examples=60, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
@@ -313,7 +313,7 @@ def test_the_dh_strategies_reach_success_as_well_as_errors():
 
 int32 = st.one_of(st.integers(-2**31, 2**31 - 1), st.integers(-3, 8), st.sampled_from([2**31 - 1, 2**30, -2**31]))
 float32 = st.one_of(st.floats(width=32, allow_nan=True, allow_infinity=True), st.integers(-100, 100).map(float))
-magics = st.one_of(st.just(pc2.MAGIC), st.just(pc2.MAGIC), st.binary(min_size=12, max_size=12),
+magics = st.one_of(st.just(MAGIC), st.just(MAGIC), st.binary(min_size=12, max_size=12),
                    st.just(b"POINTCACHE2 "), st.just(b"pointcache2\0"))
 
 
@@ -336,9 +336,9 @@ def pc2_files(draw):
 
 @FUZZ
 @given(pc2_files())
-@example(struct.pack("<12siiffi", pc2.MAGIC, 1, 2**31 - 1, 0.0, 1.0, 2**31 - 1) + b"\0" * 12)
-@example(struct.pack("<12siiffi", pc2.MAGIC, 1, -1, 0.0, 1.0, -1) + b"\0" * 12)
-@example(struct.pack("<12siiffi", pc2.MAGIC, 1, 2, 1.0, 1.0, 3) + b"\0" * 71)
+@example(struct.pack("<12siiffi", MAGIC, 1, 2**31 - 1, 0.0, 1.0, 2**31 - 1) + b"\0" * 12)
+@example(struct.pack("<12siiffi", MAGIC, 1, -1, 0.0, 1.0, -1) + b"\0" * 12)
+@example(struct.pack("<12siiffi", MAGIC, 1, 2, 1.0, 1.0, 3) + b"\0" * 71)
 @example(b"POINTCACHE2\0\1\0")
 def test_pc2_reader_gives_samples_or_a_core_error_within_the_file_size(tmp_path_factory, data):
     path = tmp_path_factory.mktemp("pc2") / "fuzz.pc2"
@@ -346,7 +346,7 @@ def test_pc2_reader_gives_samples_or_a_core_error_within_the_file_size(tmp_path_
     tracemalloc.start()
     try:
         try:
-            start, rate, samples = pc2.read_pc2(path)
+            start, rate, samples = read_pc2(path)
         except AnimToolsError:
             samples = None
         _, peak = tracemalloc.get_traced_memory()

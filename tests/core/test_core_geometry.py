@@ -21,7 +21,7 @@ from scipy.optimize import minimize
 from scipy.spatial import ConvexHull, Delaunay
 from scipy.spatial.transform import Rotation
 
-from animtools import geometry as G
+from animtools.maths import _geometry as G
 from animtools.errors import DegenerateGeometryError, InvalidInputError
 
 SETTINGS = settings(deadline=None, max_examples=120)

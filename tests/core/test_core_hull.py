@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from scipy.spatial import ConvexHull as QhullHull
 from scipy.spatial.transform import Rotation
 
-from animtools import hull as H
+from animtools.bounds import _hull as H
 from animtools.errors import DegenerateGeometryError, InvalidInputError
 
 SETTINGS = settings(deadline=None, max_examples=60)

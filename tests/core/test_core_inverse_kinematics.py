@@ -8,7 +8,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from animtools.errors import InvalidInputError
-from animtools.inverse_kinematics import rotation_vector, solve_ik, solve_ik_many
+from animtools.kinematics import rotation_vector, solve_ik, solve_ik_many
 from animtools.kinematics import PRESETS
 
 
@@ -152,7 +152,7 @@ def test_batch_converges_on_every_preset_in_both_conventions(name, convention):
 
 
 def test_stacked_kinematics_match_the_chain():
-    from animtools.inverse_kinematics import _StackedKinematics
+    from animtools.kinematics._inverse import _StackedKinematics
 
     base = PRESETS["puma560"].tool_pose(np.full(6, 0.3))
     tool = PRESETS["puma560"].tool_pose(np.full(6, -0.2))

@@ -1,9 +1,12 @@
 """The core must run in any Python: no Blender module may be imported by it."""
 
 import ast
+import os
+import re
 import shutil
 import subprocess
 import sys
+import tomllib
 import zipfile
 from pathlib import Path
 
@@ -59,5 +62,26 @@ def test_pyproject_packages_the_core_alone(tmp_path):
     names = zipfile.ZipFile(wheel).namelist()
     packaged = {name.split("/")[0] for name in names if not name.split("/")[0].endswith(".dist-info")}
     assert packaged == {"animtools"}
-    assert "animtools/linalg.py" in names
+    assert "animtools/maths/_linalg.py" in names
     assert not any(name.startswith(("operators/", "panels/", "tests/")) for name in names)
+    # The wheel and the core installed from it carry the manifest's version.
+    version = tomllib.loads((CHECKOUT / "blender_manifest.toml").read_text())["version"]
+    assert wheel.name.startswith(f"animtools-{version}-")
+    installed = tmp_path / "installed"
+    zipfile.ZipFile(wheel).extractall(installed)
+    reported = subprocess.run([sys.executable, "-c", "import animtools; print(animtools.__version__)"],
+                              cwd=tmp_path, env={**os.environ, "PYTHONPATH": str(installed)},
+                              capture_output=True, text=True, check=True).stdout.strip()
+    assert reported == version
+
+
+def test_the_version_is_written_once():
+    import animtools
+
+    version = tomllib.loads((CHECKOUT / "blender_manifest.toml").read_text())["version"]
+    assert animtools.__version__ == version
+    tracked = subprocess.run(["git", "ls-files"], cwd=CHECKOUT, capture_output=True, text=True, check=True).stdout
+    holders = [name for name in tracked.split()
+               if name.endswith((".py", ".toml", ".md", ".txt", ".json")) and (CHECKOUT / name).is_file()
+               and re.search(rf"version\s*=\s*['\"]{re.escape(version)}['\"]", (CHECKOUT / name).read_text())]
+    assert holders == ["blender_manifest.toml"]

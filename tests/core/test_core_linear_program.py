@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from animtools.errors import AnimToolsError, InvalidInputError
-from animtools.linear_program import InfeasibleProblemError, UnboundedProblemError, linprog
+from animtools.optimize import InfeasibleProblemError, UnboundedProblemError, linprog
 
 
 def test_wyndor_glass():

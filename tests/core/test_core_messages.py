@@ -17,9 +17,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from animtools import (arclength, calibration, dh_axes, easing, integrators, inverse_kinematics, kinematics, linalg,
-                       noise, optimize, quaternion_splines, quaternions, rigging, splines, stochastic_search, tcb,
-                       video)
+from animtools import camera, curves, dynamics, kinematics, maths, noise, optimize
+from animtools.kinematics import _inverse as inverse_kinematics
+from animtools.maths import quaternions
 from animtools._arrays import describe
 from animtools.errors import AnimToolsError
 
@@ -31,7 +31,7 @@ def _unit_speed(t):
     return np.stack([np.ones_like(t), 0.0 * t, 0.0 * t], axis=-1)
 
 
-TABLE = arclength.ArcLengthTable(_unit_speed, [0.0, 2.0])
+TABLE = curves.ArcLengthTable(_unit_speed, [0.0, 2.0])
 CHAIN = kinematics.PRESETS["puma560"]
 
 
@@ -45,32 +45,32 @@ POINTS, PIXELS = _calibration_points()
 # (call, text the message must show): each call gets numpy scalars or arrays where a
 # script would pass numbers it computed with numpy.
 CASES = {
-    "gauss_legendre n": (lambda: arclength.gauss_legendre(np.int64(0)), "got 0"),
-    "gauss_legendre fractional n": (lambda: arclength.gauss_legendre(np.float64(2.5)), "got 2.5"),
+    "gauss_legendre n": (lambda: curves.gauss_legendre(np.int64(0)), "got 0"),
+    "gauss_legendre fractional n": (lambda: curves.gauss_legendre(np.float64(2.5)), "got 2.5"),
     "length_at outside knots": (lambda: TABLE.length_at(np.float64(-1.0)), "[0.0, 2.0]"),
     "parameter_at outside length": (lambda: TABLE.parameter_at(np.float64(-1.0)), "total_length=1.99"),
-    "retime ease": (lambda: arclength.retime(TABLE, [0.5], "constant", np.float64(1.5)), "got 1.5"),
-    "retime mode": (lambda: arclength.retime(TABLE, [0.5], np.float64(1.0)), "got 1.0"),
-    "calibrate width": (lambda: calibration.calibrate(POINTS, PIXELS, np.float64(-1.0), 720), "got -1.0"),
+    "retime ease": (lambda: curves.retime(TABLE, [0.5], "constant", np.float64(1.5)), "got 1.5"),
+    "retime mode": (lambda: curves.retime(TABLE, [0.5], np.float64(1.0)), "got 1.0"),
+    "calibrate width": (lambda: camera.calibrate(POINTS, PIXELS, np.float64(-1.0), 720), "got -1.0"),
     "calibrate ransac_iterations": (
-        lambda: calibration.calibrate(POINTS, PIXELS, 640, 480, ransac_iterations=np.float64(5.5)), "got 5.5"),
+        lambda: camera.calibrate(POINTS, PIXELS, 640, 480, ransac_iterations=np.float64(5.5)), "got 5.5"),
     "calibrate ransac_threshold": (
-        lambda: calibration.calibrate(POINTS, PIXELS, 640, 480, ransac_threshold=np.float64(-2.0)), "got -2.0"),
+        lambda: camera.calibrate(POINTS, PIXELS, 640, 480, ransac_threshold=np.float64(-2.0)), "got -2.0"),
     "calibrate warn_focal_rsd": (
-        lambda: calibration.calibrate(POINTS, PIXELS, 640, 480, warn_focal_rsd=np.float64(-0.5)), "got -0.5"),
+        lambda: camera.calibrate(POINTS, PIXELS, 640, 480, warn_focal_rsd=np.float64(-0.5)), "got -0.5"),
     "frames_from_axes tolerance": (
-        lambda: dh_axes.frames_from_axes([[0, 0, 0]], [[0, 0, 1]], tolerance=np.float64(-1.0)), "got -1.0"),
+        lambda: kinematics.frames_from_axes([[0, 0, 0]], [[0, 0, 1]], tolerance=np.float64(-1.0)), "got -1.0"),
     "frames_from_axes types": (
-        lambda: dh_axes.frames_from_axes([[0, 0, 0]], [[0, 0, 1]], types=[np.float64(1.0)]), "got 1.0"),
-    "parabolic_ease": (lambda: easing.parabolic_ease([0.5], np.float64(0.75), np.float64(0.5)), "0.75 + 0.5"),
-    "integrator step": (lambda: integrators.step_count(0.0, 1.0, np.float64(0.0)), "got 0.0"),
-    "integrator span": (lambda: integrators.step_count(np.float64(np.inf), 1.0, 0.1), "got inf"),
+        lambda: kinematics.frames_from_axes([[0, 0, 0]], [[0, 0, 1]], types=[np.float64(1.0)]), "got 1.0"),
+    "parabolic_ease": (lambda: curves.parabolic_ease([0.5], np.float64(0.75), np.float64(0.5)), "0.75 + 0.5"),
+    "integrator step": (lambda: dynamics.step_count(0.0, 1.0, np.float64(0.0)), "got 0.0"),
+    "integrator span": (lambda: dynamics.step_count(np.float64(np.inf), 1.0, 0.1), "got inf"),
     "ik tolerance": (lambda: inverse_kinematics._options(np.float64(-1.0), 1e-9, 10, 0), "got -1.0"),
     "ik restarts": (lambda: inverse_kinematics._options(1e-9, 1e-9, 10, np.float64(2.5)), "got 2.5"),
     "joint limits": (lambda: kinematics.Joint(min=np.float64(1.0), max=np.float64(-1.0)), "(1.0)"),
     "joint number": (lambda: kinematics.Joint(a=np.array([1.0, 2.0])), "[1.0, 2.0]"),
     "joint name": (lambda: kinematics.Joint(name=np.float64(3.5)), "got 3.5"),
-    "lstsq threshold": (lambda: linalg.lstsq_svd(np.eye(2), [1.0, 2.0], threshold=np.float64(-1.0)), "got -1.0"),
+    "lstsq threshold": (lambda: maths.lstsq_svd(np.eye(2), [1.0, 2.0], threshold=np.float64(-1.0)), "got -1.0"),
     "noise octaves": (lambda: noise.fractal_octaves(np.float64(2.5)), "got 2.5"),
     "noise gain": (lambda: noise.fractal_octaves(2, gain=np.float64(-0.5)), "got -0.5"),
     "gradient_descent tolerance": (
@@ -79,20 +79,20 @@ CASES = {
         lambda: optimize.gradient_descent(lambda x: 0.0, lambda x: x, [1.0], max_iterations=np.float64(2.5)),
         "got 2.5"),
     "quaternion spline times": (
-        lambda: quaternion_splines.QuaternionTCB(np.array([0.0, 2.0, 1.0]), [[1, 0, 0, 0]] * 3), "= 1.0"),
+        lambda: curves.QuaternionTCB(np.array([0.0, 2.0, 1.0]), [[1, 0, 0, 0]] * 3), "= 1.0"),
     "from_matrix tolerance": (lambda: quaternions.from_matrix(2 * np.eye(3), np.float64(1e-6)), "1e-06"),
-    "bezier degree": (lambda: splines.bezier_matrix(np.float64(2.5)), "got 2.5"),
+    "bezier degree": (lambda: curves.bezier_matrix(np.float64(2.5)), "got 2.5"),
     "random restarts": (
-        lambda: stochastic_search.random_restart_search(lambda x: 0.0, [0.0], [1.0], restarts=np.float64(2.5)),
+        lambda: optimize.random_restart_search(lambda x: 0.0, [0.0], [1.0], restarts=np.float64(2.5)),
         "got 2.5"),
-    "video frame": (lambda: video.frame_to_timecode(np.float64(1.5), 24), "got 1.5"),
-    "video rate": (lambda: video.frame_to_timecode(1, np.float64(-24.0)), "got -24.0"),
-    "video rate pair": (lambda: video.frame_to_timecode(1, (np.float64(24.5), np.int64(0))), "(24.5, 0)"),
-    "video blender rate": (lambda: video.rate_from_blender(np.float64(-24.0), np.float64(1.0)), "got -24.0, 1.0"),
-    "video bits": (lambda: video.rgb_to_ycbcr([0.5, 0.5, 0.5], bits=np.float64(9.5)), "got 9.5"),
-    "render frame_start": (lambda: video.blender_render_settings("HD_1080P24", frame_start=np.float64(1.5)),
+    "video frame": (lambda: camera.frame_to_timecode(np.float64(1.5), 24), "got 1.5"),
+    "video rate": (lambda: camera.frame_to_timecode(1, np.float64(-24.0)), "got -24.0"),
+    "video rate pair": (lambda: camera.frame_to_timecode(1, (np.float64(24.5), np.int64(0))), "(24.5, 0)"),
+    "video blender rate": (lambda: camera.rate_from_blender(np.float64(-24.0), np.float64(1.0)), "got -24.0, 1.0"),
+    "video bits": (lambda: camera.rgb_to_ycbcr([0.5, 0.5, 0.5], bits=np.float64(9.5)), "got 9.5"),
+    "render frame_start": (lambda: camera.blender_render_settings("HD_1080P24", frame_start=np.float64(1.5)),
                            "got 1.5"),
-    "bone_layout minimum_length": (lambda: rigging.bone_layout(CHAIN, np.float64(-1.0)), "got -1.0"),
+    "bone_layout minimum_length": (lambda: kinematics.bone_layout(CHAIN, np.float64(-1.0)), "got -1.0"),
 }
 
 

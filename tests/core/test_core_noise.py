@@ -9,9 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from animtools import noise, noise_animation
+from animtools import noise
 from animtools.errors import InvalidInputError
-from animtools.random_numbers import RandomNumbers
+from animtools.noise import RandomNumbers
 
 FIELD = noise.NoiseField()
 
@@ -215,7 +215,7 @@ def test_seeds_name_fields():
     np.testing.assert_array_equal(noise.noise(points, seed="rock"), noise.NoiseField("rock").noise(points))
     assert not np.allclose(noise.noise(points, seed=3), noise.noise(points, seed=4))
     assert noise.NoiseField("rock").seed == noise.NoiseField("rock").seed
-    from animtools.random_numbers import string_seed
+    from animtools.noise import string_seed
     assert noise.NoiseField("rock").seed == string_seed("rock")
 
 
@@ -355,10 +355,10 @@ SETTING_RANGES = {  # the closed form of each valid range, independent of the mo
 def test_settings_accept_exactly_their_range_and_name_it_otherwise(name, value):
     valid = math.isfinite(value) and SETTING_RANGES[name](value)
     if valid:
-        assert getattr(noise_animation.NoiseSettings(**{name: value}), name) == value
+        assert getattr(noise.NoiseSettings(**{name: value}), name) == value
     else:
         with pytest.raises(InvalidInputError, match=rf"^{name} must be a finite number( >=? 0)?, got "):
-            noise_animation.NoiseSettings(**{name: value})
+            noise.NoiseSettings(**{name: value})
 
 
 @pytest.mark.parametrize("field, value, message", [
@@ -376,28 +376,28 @@ def test_settings_accept_exactly_their_range_and_name_it_otherwise(name, value):
 ])
 def test_out_of_range_settings_are_refused_by_name_and_range(field, value, message):
     with pytest.raises(InvalidInputError, match=f"^{re.escape(message)}"):
-        noise_animation.NoiseSettings(**{field: value})
+        noise.NoiseSettings(**{field: value})
 
 
 def test_the_ends_of_the_ranges_are_valid():
-    ends = noise_animation.NoiseSettings(amplitude=0.0, octaves=noise_animation.MAX_OCTAVES, speed=0.0, seed="rock")
+    ends = noise.NoiseSettings(amplitude=0.0, octaves=noise.MAX_OCTAVES, speed=0.0, seed="rock")
     assert (ends.amplitude, ends.octaves, ends.speed) == (0.0, 24, 0.0)
-    assert noise_animation.NoiseSettings(octaves=1, seed=0).octaves == 1
+    assert noise.NoiseSettings(octaves=1, seed=0).octaves == 1
 
 
 @pytest.mark.parametrize("amplitude, shown", [(-0.5, "-0.5"), (math.nan, "nan"), (math.inf, "inf")])
 def test_transform_amplitudes_are_refused_by_channel(amplitude, shown):
     with pytest.raises(InvalidInputError, match=f"^rotation amplitude must be a finite number >= 0, got {shown}"):
-        noise_animation.transform_noise(noise_animation.NoiseSettings(), ["A"], [1.0, 2.0],
+        noise.transform_noise(noise.NoiseSettings(), ["A"], [1.0, 2.0],
                                         {"location": 0.1, "rotation": amplitude})
 
 
 def test_a_zero_normal_leaves_its_point_in_place():
     points = np.array([[0.3, 0.2, 0.1], [1.5, 0.25, 0.75]])
     normals = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 2.0]])
-    ((_, offset),) = noise_animation.displacements(noise_animation.NoiseSettings(amplitude=0.5), points, [3.0],
+    ((_, offset),) = noise.displacements(noise.NoiseSettings(amplitude=0.5), points, [3.0],
                                                    "NORMAL", normals, dtype=np.float64)
-    ((_, along_z),) = noise_animation.displacements(noise_animation.NoiseSettings(amplitude=0.5), points, [3.0],
+    ((_, along_z),) = noise.displacements(noise.NoiseSettings(amplitude=0.5), points, [3.0],
                                                     "Z", dtype=np.float64)
     np.testing.assert_array_equal(offset[0], 0.0)
     np.testing.assert_array_equal(offset[1], along_z[1])

@@ -10,13 +10,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from animtools import pc2
+from animtools.io import MAGIC, PC2Writer, read_pc2
 from animtools.errors import InvalidInputError
 
 HEADER = struct.Struct("<12siiffi")
 
 
-def header(points, samples, start=1.0, rate=1.0, magic=pc2.MAGIC, version=1):
+def header(points, samples, start=1.0, rate=1.0, magic=MAGIC, version=1):
     return HEADER.pack(magic, version, points, start, rate, samples)
 
 
@@ -32,10 +32,10 @@ def write_file(tmp_path, data, name="cache.pc2"):
 def test_written_samples_read_back_exactly(tmp_path_factory, points, samples, start, seed):
     frames = np.random.default_rng(seed).normal(size=(samples, points, 3)).astype(np.float32)
     path = tmp_path_factory.mktemp("pc2") / "round.pc2"
-    with open(path, "wb") as handle, pc2.PC2Writer(handle, points, start_frame=start) as writer:
+    with open(path, "wb") as handle, PC2Writer(handle, points, start_frame=start) as writer:
         for frame in frames:
             writer.write(frame)
-    read_start, rate, read = pc2.read_pc2(path)
+    read_start, rate, read = read_pc2(path)
     assert (read_start, rate) == (start, 1.0)
     assert read.shape == (samples, points, 3)
     np.testing.assert_array_equal(read, frames)
@@ -49,7 +49,7 @@ def test_a_header_claiming_billions_of_points_is_refused_without_allocating(tmp_
     tracemalloc.start()
     try:
         with pytest.raises(InvalidInputError, match="header promises"):
-            pc2.read_pc2(path)
+            read_pc2(path)
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
@@ -65,7 +65,7 @@ def test_a_header_claiming_billions_of_points_is_refused_without_allocating(tmp_
 def test_negative_or_zero_counts_are_refused(tmp_path, points, samples, body):
     path = write_file(tmp_path, header(points, samples) + b"\0" * body)
     with pytest.raises(InvalidInputError, match="claims"):
-        pc2.read_pc2(path)
+        read_pc2(path)
 
 
 @pytest.mark.parametrize("start, rate", [(math.nan, 1.0), (math.inf, 1.0), (0.0, 0.0), (0.0, -1.0),
@@ -73,12 +73,12 @@ def test_negative_or_zero_counts_are_refused(tmp_path, points, samples, body):
 def test_unusable_start_frame_or_rate_is_refused(tmp_path, start, rate):
     path = write_file(tmp_path, header(1, 1, start, rate) + b"\0" * 12)
     with pytest.raises(InvalidInputError, match="start frame"):
-        pc2.read_pc2(path)
+        read_pc2(path)
 
 
 @pytest.mark.parametrize("data, message", [
     (b"", "too short"),
-    (pc2.MAGIC + b"\1\0\0", "too short"),
+    (MAGIC + b"\1\0\0", "too short"),
     (header(1, 1, magic=b"POINTCACHE3\0") + b"\0" * 12, "not a PC2"),
     (header(1, 1, version=2) + b"\0" * 12, "not a PC2"),
     (header(2, 3) + b"\0" * (2 * 3 * 12 - 1), "header promises"),     # truncated mid-float
@@ -86,7 +86,7 @@ def test_unusable_start_frame_or_rate_is_refused(tmp_path, start, rate):
 ])
 def test_damaged_files_are_refused(tmp_path, data, message):
     with pytest.raises(InvalidInputError, match=message):
-        pc2.read_pc2(write_file(tmp_path, data))
+        read_pc2(write_file(tmp_path, data))
 
 
 @pytest.mark.parametrize("kwargs", [
@@ -99,7 +99,7 @@ def test_damaged_files_are_refused(tmp_path, data, message):
 ])
 def test_writer_refuses_headers_it_could_not_write_or_read_back(kwargs):
     with pytest.raises(InvalidInputError):
-        pc2.PC2Writer(io.BytesIO(), **kwargs)
+        PC2Writer(io.BytesIO(), **kwargs)
 
 
 @pytest.mark.parametrize("sample", [
@@ -107,7 +107,7 @@ def test_writer_refuses_headers_it_could_not_write_or_read_back(kwargs):
     [[1, 2, 3], [4, 5]], np.array([["a"] * 3] * 2), np.zeros((3, 3)), np.zeros((2, 3, 1)),
 ])
 def test_writer_refuses_samples_it_would_store_wrongly(sample):
-    writer = pc2.PC2Writer(io.BytesIO(), 2)
+    writer = PC2Writer(io.BytesIO(), 2)
     with pytest.raises(InvalidInputError):
         writer.write(sample)
     assert writer.samples == 0

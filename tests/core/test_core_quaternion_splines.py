@@ -21,9 +21,9 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.spatial.transform import Rotation, Slerp
 
-from animtools import quaternions as Q
+from animtools.maths import quaternions as Q
 from animtools.errors import DegenerateGeometryError, InvalidInputError
-from animtools.quaternion_splines import QuaternionTCB, exp, log
+from animtools.curves import QuaternionTCB, exp, log
 
 SETTINGS = settings(deadline=None, max_examples=100)
 

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.spatial.transform import Rotation, Slerp
 
-from animtools import quaternions as Q
+from animtools.maths import quaternions as Q
 from animtools.errors import DegenerateGeometryError, InvalidInputError
 
 SETTINGS = settings(deadline=None, max_examples=150)

@@ -5,9 +5,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from animtools import random_numbers
+from animtools import noise
 from animtools.errors import InvalidInputError
-from animtools.random_numbers import RandomNumbers, string_seed
+from animtools.noise import RandomNumbers, string_seed
 
 
 def plain_port(seed_text, count):
@@ -125,4 +125,4 @@ def test_bad_rand_int_range_raises():
 
 
 def test_modulus_constant():
-    assert random_numbers.MODULUS == 10**9
+    assert noise.MODULUS == 10**9

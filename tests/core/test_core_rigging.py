@@ -12,7 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from animtools import rigging
+from animtools import kinematics
 from animtools.errors import InvalidInputError
 from animtools.kinematics import PRESETS
 
@@ -30,7 +30,7 @@ def random_q(chain, rng, shape=()):
 def test_joint_frame_z_axes_are_the_jacobian_axes(key, convention):
     chain = PRESETS[key].converted(convention)
     q = random_q(chain, np.random.default_rng(1), (5,))
-    frames = rigging.joint_frames(chain, q)
+    frames = kinematics.joint_frames(chain, q)
     jacobian = chain.jacobian(q)
     tool = chain.tool_pose(q)[:, None, :3, 3]
     for i, joint in enumerate(chain.joints):
@@ -47,7 +47,7 @@ def test_joint_frame_z_axes_are_the_jacobian_axes(key, convention):
 def test_modified_joint_frames_are_the_link_frames(key):
     chain = PRESETS[key].converted("modified")
     q = random_q(chain, np.random.default_rng(2), (3,))
-    np.testing.assert_array_equal(rigging.joint_frames(chain, q), chain.forward(q)[:, 1:])
+    np.testing.assert_array_equal(kinematics.joint_frames(chain, q), chain.forward(q)[:, 1:])
 
 
 @pytest.mark.parametrize("key", PRESET_KEYS)
@@ -55,9 +55,9 @@ def test_modified_joint_frames_are_the_link_frames(key):
 def test_one_channel_moves_each_bone(key, convention):
     # Bone i posed = bone i at rest, re-parented, turned about (slid along) its own local z by q_i.
     chain = PRESETS[key].converted(convention)
-    layout = rigging.bone_layout(chain)
+    layout = kinematics.bone_layout(chain)
     q = random_q(chain, np.random.default_rng(3))
-    posed = rigging.posed_bones(chain, q, layout)
+    posed = kinematics.posed_bones(chain, q, layout)
     rest = layout.rest
     parent_rest = np.concatenate((np.eye(4)[None], rest[:-1]))
     parent_posed = np.concatenate((np.eye(4)[None], posed[:-1]))
@@ -78,8 +78,8 @@ def test_one_channel_moves_each_bone(key, convention):
 @pytest.mark.parametrize("key", PRESET_KEYS)
 def test_bones_lie_across_their_axes_and_have_length(key):
     chain = PRESETS[key]
-    layout = rigging.bone_layout(chain)
-    frames = rigging.joint_frames(chain, np.zeros(chain.n))
+    layout = kinematics.bone_layout(chain)
+    frames = kinematics.joint_frames(chain, np.zeros(chain.n))
     assert np.all(layout.lengths > 0)
     for i in range(chain.n):
         np.testing.assert_allclose(layout.rest[i, :3, 2], frames[i, :3, 2], atol=1e-12)
@@ -90,18 +90,18 @@ def test_bones_lie_across_their_axes_and_have_length(key):
 
 def test_planar_arm_bones_are_its_links():
     chain = PRESETS["planar_3r"]
-    layout = rigging.bone_layout(chain)
+    layout = kinematics.bone_layout(chain)
     np.testing.assert_allclose(layout.lengths[:3], [1.0, 1.0, 1.0])
     np.testing.assert_allclose(layout.rest[:3, :3, 1], np.tile([1.0, 0.0, 0.0], (3, 1)), atol=1e-12)
 
 
 def test_ball_joint_bones_get_the_minimum_length():
     chain = PRESETS["ball_and_socket"]
-    layout = rigging.bone_layout(chain)
+    layout = kinematics.bone_layout(chain)
     np.testing.assert_allclose(layout.lengths[[1, 2]], 0.25)
-    assert rigging.bone_layout(chain, minimum_length=0.5).lengths[1] == 0.5
+    assert kinematics.bone_layout(chain, minimum_length=0.5).lengths[1] == 0.5
     with pytest.raises(InvalidInputError, match="minimum_length"):
-        rigging.bone_layout(chain, minimum_length=0.0)
+        kinematics.bone_layout(chain, minimum_length=0.0)
 
 
 @settings(deadline=None, max_examples=40)
@@ -111,6 +111,6 @@ def test_target_in_base_is_rigid_and_relative(scale, angle, offset):
     armature = np.array([[c, -s, 0, offset[0]], [s, c, 0, offset[1]], [0, 0, 1, offset[2]], [0, 0, 0, 1.0]])
     target = np.diag([scale, scale, scale, 1.0])
     target[:3, 3] = [1.0, 2.0, 3.0]
-    local = rigging.target_in_base(armature, target)
+    local = kinematics.target_in_base(armature, target)
     np.testing.assert_allclose(local[:3, :3] @ local[:3, :3].T, np.eye(3), atol=1e-12)
     np.testing.assert_allclose(armature[:3, :3] @ local[:3, 3] + armature[:3, 3], [1.0, 2.0, 3.0], atol=1e-12)

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from animtools.errors import InvalidInputError
-from animtools.stochastic_search import differential_evolution, random_restart_search
+from animtools.optimize import differential_evolution, random_restart_search
 
 CENTRE = np.array([1.3, -2.2, 0.7, 3.1, -0.4])
 LOWER, UPPER = -5 * np.ones(5), 5 * np.ones(5)

@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.spatial.transform import Rotation
 
-from animtools import quaternions as Q
-from animtools import transforms as T
+from animtools.maths import quaternions as Q
+from animtools import maths as T
 from animtools.errors import DegenerateGeometryError, InvalidInputError, SingularMatrixError
 
 SETTINGS = settings(deadline=None, max_examples=150)

@@ -1,0 +1,151 @@
+"""Interpolating curves: splines, Kochanek-Bartels (TCB), quaternion splines,
+arc length, easing and paths (Appendix B.5, B.8.1).
+
+Interpolating and approximating curves of Appendix B.5
+------------------------------------------------------
+``b_spline``, ``B_SPLINE_MATRIX``, ``bezier``, ``BEZIER_MATRIX``,
+``bezier_matrix``, ``bezier_points``, ``bezier_through_points``,
+``BezierSpline``, ``BLENDED_PARABOLA_MATRIX``, ``blended_parabolas``,
+``catmull_rom``, ``CATMULL_ROM_MATRIX``, ``de_casteljau``, ``END_CONDITIONS``,
+``evaluate_matrix_form``, ``fcurve_handles``, ``four_point_matrix``,
+``FOUR_POINT_THIRDS_MATRIX``, ``HERMITE_MATRIX``, ``hermite_spline``,
+``LINEAR_MATRIX``, ``nonuniform_catmull_rom``, ``power_basis``, ``to_bezier``
+
+Kochanek-Bartels (tension, continuity, bias) keys of B.5.11, with ease
+----------------------------------------------------------------------
+``CubicFit``, ``eased_kochanek_bartels``, ``EasedSpline``, ``fit_cubics``,
+``kochanek_bartels``, ``RULES``, ``segment_ease``, ``tcb_keys``,
+``tcb_tangents``, ``TCBKeys``
+
+Kochanek-Bartels (tension, continuity, bias) splines of rotation keys
+---------------------------------------------------------------------
+``QuaternionTCB``, ``exp``, ``log``
+
+Arc length by Gauss-Legendre quadrature (Parent, Appendix B.8.1) and retiming a curve by distance travelled
+-----------------------------------------------------------------------------------------------------------
+``ArcLengthTable``, ``gauss_legendre``, ``integrate``, ``retime``,
+``segment_length``
+
+Ease-in / ease-out retimings (Parent Ch
+---------------------------------------
+``parabolic_ease``, ``sine_ease``
+
+Motion along spline paths: the curve through points, travel at a chosen speed, and orientations that follow the tangent (B.5, B.8.1)
+------------------------------------------------------------------------------------------------------------------------------------
+``arc_length_table``, ``follow_rotations``, ``PATH_KINDS``, ``path_spline``,
+``travel``
+"""
+
+from ._splines import (
+    b_spline,
+    B_SPLINE_MATRIX,
+    bezier,
+    BEZIER_MATRIX,
+    bezier_matrix,
+    bezier_points,
+    bezier_through_points,
+    BezierSpline,
+    BLENDED_PARABOLA_MATRIX,
+    blended_parabolas,
+    catmull_rom,
+    CATMULL_ROM_MATRIX,
+    de_casteljau,
+    END_CONDITIONS,
+    evaluate_matrix_form,
+    fcurve_handles,
+    four_point_matrix,
+    FOUR_POINT_THIRDS_MATRIX,
+    HERMITE_MATRIX,
+    hermite_spline,
+    LINEAR_MATRIX,
+    nonuniform_catmull_rom,
+    power_basis,
+    to_bezier,
+)
+from ._tcb import (
+    CubicFit,
+    eased_kochanek_bartels,
+    EasedSpline,
+    fit_cubics,
+    kochanek_bartels,
+    RULES,
+    segment_ease,
+    tcb_keys,
+    tcb_tangents,
+    TCBKeys,
+)
+from ._quaternion_splines import (
+    QuaternionTCB,
+    exp,
+    log,
+)
+from ._arclength import (
+    ArcLengthTable,
+    gauss_legendre,
+    integrate,
+    retime,
+    segment_length,
+)
+from ._easing import (
+    parabolic_ease,
+    sine_ease,
+)
+from ._paths import (
+    arc_length_table,
+    follow_rotations,
+    PATH_KINDS,
+    path_spline,
+    travel,
+)
+
+__all__ = [
+    "b_spline",
+    "B_SPLINE_MATRIX",
+    "bezier",
+    "BEZIER_MATRIX",
+    "bezier_matrix",
+    "bezier_points",
+    "bezier_through_points",
+    "BezierSpline",
+    "BLENDED_PARABOLA_MATRIX",
+    "blended_parabolas",
+    "catmull_rom",
+    "CATMULL_ROM_MATRIX",
+    "de_casteljau",
+    "END_CONDITIONS",
+    "evaluate_matrix_form",
+    "fcurve_handles",
+    "four_point_matrix",
+    "FOUR_POINT_THIRDS_MATRIX",
+    "HERMITE_MATRIX",
+    "hermite_spline",
+    "LINEAR_MATRIX",
+    "nonuniform_catmull_rom",
+    "power_basis",
+    "to_bezier",
+    "CubicFit",
+    "eased_kochanek_bartels",
+    "EasedSpline",
+    "fit_cubics",
+    "kochanek_bartels",
+    "RULES",
+    "segment_ease",
+    "tcb_keys",
+    "tcb_tangents",
+    "TCBKeys",
+    "QuaternionTCB",
+    "exp",
+    "log",
+    "ArcLengthTable",
+    "gauss_legendre",
+    "integrate",
+    "retime",
+    "segment_length",
+    "parabolic_ease",
+    "sine_ease",
+    "arc_length_table",
+    "follow_rotations",
+    "PATH_KINDS",
+    "path_spline",
+    "travel",
+]

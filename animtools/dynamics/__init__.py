@@ -1,0 +1,115 @@
+"""Integrators, physics formulas and point-mass simulation (Appendix B.7, B.8.2).
+
+Numerical integration of ordinary differential equations, Parent's B.8.2-B.8.3
+------------------------------------------------------------------------------
+``MethodInfo``, ``METHODS``, ``FIRST_ORDER_METHODS``, ``SECOND_ORDER_METHODS``,
+``Trajectory``, ``SecondOrderTrajectory``, ``step``, ``integrate``,
+``SecondOrderIntegrator``, ``integrate_second_order``, ``step_count``
+
+Closed forms of Parent's physics primer, Appendix B.7
+-----------------------------------------------------
+``GRAVITATIONAL_CONSTANT``, ``STANDARD_GRAVITY``, ``CircularMotion``,
+``circular_motion``, ``centripetal_acceleration``, ``centripetal_force``,
+``centrifugal_force``, ``gravitational_force``, ``orbital_speed``,
+``projectile``, ``stokes_drag_coefficient``, ``terminal_velocity``,
+``stokes_fall``, ``damping_regime``, ``damped_oscillator``, ``kinetic_energy``,
+``potential_energy``, ``spring_potential_energy``, ``work``, ``momentum``,
+``collide``, ``box_inertia``, ``sphere_inertia``, ``parallel_axis``,
+``rotate_inertia``, ``MassProperties``, ``mesh_mass_properties``
+
+Point-mass simulation for baking location keys (B.7 forces, B.8 integrators)
+----------------------------------------------------------------------------
+``SimulationResult``, ``simulate_point_masses``, ``point_mass_energy``
+"""
+
+from ._integrators import (
+    MethodInfo,
+    METHODS,
+    FIRST_ORDER_METHODS,
+    SECOND_ORDER_METHODS,
+    Trajectory,
+    SecondOrderTrajectory,
+    step,
+    integrate,
+    SecondOrderIntegrator,
+    integrate_second_order,
+    step_count,
+)
+from ._physics import (
+    GRAVITATIONAL_CONSTANT,
+    STANDARD_GRAVITY,
+    CircularMotion,
+    circular_motion,
+    centripetal_acceleration,
+    centripetal_force,
+    centrifugal_force,
+    gravitational_force,
+    orbital_speed,
+    projectile,
+    stokes_drag_coefficient,
+    terminal_velocity,
+    stokes_fall,
+    damping_regime,
+    damped_oscillator,
+    kinetic_energy,
+    potential_energy,
+    spring_potential_energy,
+    work,
+    momentum,
+    collide,
+    box_inertia,
+    sphere_inertia,
+    parallel_axis,
+    rotate_inertia,
+    MassProperties,
+    mesh_mass_properties,
+)
+from ._point_masses import (
+    SimulationResult,
+    simulate_point_masses,
+    point_mass_energy,
+)
+
+__all__ = [
+    "MethodInfo",
+    "METHODS",
+    "FIRST_ORDER_METHODS",
+    "SECOND_ORDER_METHODS",
+    "Trajectory",
+    "SecondOrderTrajectory",
+    "step",
+    "integrate",
+    "SecondOrderIntegrator",
+    "integrate_second_order",
+    "step_count",
+    "GRAVITATIONAL_CONSTANT",
+    "STANDARD_GRAVITY",
+    "CircularMotion",
+    "circular_motion",
+    "centripetal_acceleration",
+    "centripetal_force",
+    "centrifugal_force",
+    "gravitational_force",
+    "orbital_speed",
+    "projectile",
+    "stokes_drag_coefficient",
+    "terminal_velocity",
+    "stokes_fall",
+    "damping_regime",
+    "damped_oscillator",
+    "kinetic_energy",
+    "potential_energy",
+    "spring_potential_energy",
+    "work",
+    "momentum",
+    "collide",
+    "box_inertia",
+    "sphere_inertia",
+    "parallel_axis",
+    "rotate_inertia",
+    "MassProperties",
+    "mesh_mass_properties",
+    "SimulationResult",
+    "simulate_point_masses",
+    "point_mass_energy",
+]
