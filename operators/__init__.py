@@ -1,10 +1,13 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Blender operators: read scene data in bulk, call the core, write back in bulk."""
+"""Blender operators by feature, mirroring the core's packages.
+
+Each operator reads scene data in bulk, calls the core and writes back in
+bulk; the shared pieces are the private modules here (``_common``, ``_mesh``,
+``_keyframes``, ``_files``, ``_names``, ``_results``) and ``compat``, the one
+module that knows Blender versions apart.
+"""
 
 import bpy
 
 register, unregister = bpy.utils.register_submodule_factory(
-    __name__, ("tcb_data", "closest_points", "bake_slerp", "tcb_interpolate", "tcb_handlers", "spline_path", "bounds",
-                 "dh_data", "dh_table", "dh_build", "dh_io", "dh_pose", "dh_axes",
-                 "video", "calibration", "mass_properties", "dynamics",
-                 "noise_data", "noise_bake", "noise_preview", "noise_transform"))
+    __name__, ("curves", "maths", "bounds", "kinematics", "camera", "dynamics", "noise"))

@@ -3,4 +3,5 @@
 
 import bpy
 
-register, unregister = bpy.utils.register_submodule_factory(__name__, ("preferences", "view3d", "kinematics", "noise", "graph_editor", "physics", "camera"))
+register, unregister = bpy.utils.register_submodule_factory(
+    __name__, ("preferences", "sidebar", "maths", "curves", "bounds", "kinematics", "noise", "dynamics", "camera"))

@@ -3,8 +3,8 @@
 
 import bpy
 
-from ..operators import video
-from .view3d import SidebarTab, draw_tool
+from ..operators.camera import video
+from ._common import SidebarTab, draw_tool
 
 
 class ANIMTOOLS_UL_calibration_points(bpy.types.UIList):

@@ -4,8 +4,9 @@
 import bpy
 
 from ..animtools.kinematics import PRESETS
-from ..operators import _names, dh_data, dh_rig
-from .view3d import SidebarTab, draw_tool
+from ..operators import _names
+from ..operators.kinematics import dh_data, dh_rig
+from ._common import SidebarTab, draw_tool
 
 
 class ANIMTOOLS_UL_dh_joints(bpy.types.UIList):

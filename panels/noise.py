@@ -3,9 +3,9 @@
 
 import bpy
 
-from ..operators.noise_data import copy_settings
-from ..operators.noise_preview import stale_previews
-from .view3d import SidebarTab, draw_tool
+from ..operators.noise.preview import stale_previews
+from ..operators.noise.settings import copy_settings
+from ._common import SidebarTab, draw_tool
 
 
 class ANIMTOOLS_PT_view3d_noise(SidebarTab, bpy.types.Panel):

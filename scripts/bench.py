@@ -350,7 +350,7 @@ def fresh_fcurve(name):
 
 
 def bulk_key_writer(count):
-    keyframes = extension_module("operators.keyframes")
+    keyframes = extension_module("operators._keyframes")
     frames = np.arange(count, dtype=np.float64)
     values = np.sin(frames * 0.01)
 
@@ -364,7 +364,7 @@ def bulk_key_writer(count):
 
 @case("write 10k keys to an F-curve", "keyframe_insert loop")
 def bench_key_writing(scale):
-    if extension_module("operators.keyframes") is None:
+    if extension_module("operators._keyframes") is None:
         return None
     count = int(10_000 * scale)
     ours, values = bulk_key_writer(count)
@@ -381,7 +381,7 @@ def bench_key_writing(scale):
 
 @case("write 100k keys to an F-curve", "target 0.1 s")
 def bench_key_writing_target(scale):
-    if extension_module("operators.keyframes") is None:
+    if extension_module("operators._keyframes") is None:
         return None
     ours, _ = bulk_key_writer(int(100_000 * scale))
     return ours, 0.1, None
@@ -389,7 +389,7 @@ def bench_key_writing_target(scale):
 
 @case("Blender plays our TCB F-curve", "core float64 curve (accuracy only)")
 def bench_blender_evaluation(scale):
-    keyframes = extension_module("operators.keyframes")
+    keyframes = extension_module("operators._keyframes")
     if keyframes is None:
         return None
     times, values, parameters = tcb_keys(200, 9)

@@ -233,7 +233,7 @@ def progress_steps(addon_package, monkeypatch):
     """Every step the operators report to the progress bar; ``cancel_after(k)``
     requests a cancel once the core itself has reported k times."""
     common = importlib.import_module(f"{addon_package}.operators._common")
-    bounds_operators = importlib.import_module(f"{addon_package}.operators.bounds")
+    bounds_operators = importlib.import_module(f"{addon_package}.operators.bounds.volumes")
     ticks = bounds_operators.PROGRESS_TICKS
     steps, inner, limit = [], [], [None]
     original = common.Progress.update

@@ -15,7 +15,7 @@ def compat(addon_package):
 
 @pytest.fixture
 def keyframes(addon_package):
-    return importlib.import_module(f"{addon_package}.operators.keyframes")
+    return importlib.import_module(f"{addon_package}.operators._keyframes")
 
 
 def test_the_version_flag_matches_the_api(compat):

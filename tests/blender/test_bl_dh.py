@@ -257,7 +257,7 @@ def test_set_joints_reads_the_text_of_numpy_numbers_on_numpy_1_and_2(core):
 
 
 def test_set_joint_values_takes_a_sequence(core, addon_package):
-    dh_pose = importlib.import_module(f"{addon_package}.operators.dh_pose")
+    dh_pose = importlib.import_module(f"{addon_package}.operators.kinematics.dh_pose")
     errors = importlib.import_module(f"{addon_package}.operators._common")
     ob = build("stanford")
     chain = core.kinematics.PRESETS["stanford"]
@@ -428,7 +428,7 @@ def test_from_axes_refuses_bad_types_and_no_axes(make_empty):
 
 
 def joint_curves(ob):
-    compat = importlib.import_module(f"{type(ob.animtools_dh).__module__.rpartition('.')[0]}.compat")
+    compat = importlib.import_module(f"{type(ob.animtools_dh).__module__.split('.operators.')[0]}.operators.compat")
     return list(compat.fcurves(ob))
 
 

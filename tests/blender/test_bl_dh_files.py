@@ -50,7 +50,7 @@ def test_folders_missing_and_unreadable_files_are_refused(tmp_path, addon_packag
     refused("", "No file given")
     path = tmp_path / "arm.json"
     path.write_text(json.dumps(TABLE))
-    dh_io = importlib.import_module(f"{addon_package}.operators.dh_io")
+    dh_io = importlib.import_module(f"{addon_package}.operators.kinematics.dh_files")
 
     def denied(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
@@ -69,7 +69,7 @@ def test_a_file_without_read_permission_is_refused(tmp_path):
 
 
 def test_size_limits(tmp_path, addon_package, monkeypatch):
-    dh_io = importlib.import_module(f"{addon_package}.operators.dh_io")
+    dh_io = importlib.import_module(f"{addon_package}.operators.kinematics.dh_files")
     assert dh_io.MAX_FILE_BYTES == 16 * 1024 * 1024
     path = tmp_path / "many.csv"
     path.write_text("a,alpha,d,theta\n" + "0.1,0,0,0\n" * 10_001)

@@ -151,7 +151,7 @@ def test_preview_shows_the_current_frame_and_hides_cleanly(core):
 
 
 def test_panel_settings_reach_both_bake_buttons(addon_package):
-    copy_settings = importlib.import_module(f"{addon_package}.operators.noise_data").copy_settings
+    copy_settings = importlib.import_module(f"{addon_package}.operators.noise.settings").copy_settings
     noise = bpy.context.scene.animtools_noise
     displacement = dict(direction='VECTOR', space='WORLD', vertex_group="mask", output='SHAPE_KEYS',
                         filepath="//caches/{object}.pc2")
@@ -277,7 +277,7 @@ def test_preview_with_a_bad_mesh_changes_no_mesh(core):
 
 
 def test_preview_that_cannot_follow_a_frame_keeps_its_shape_and_says_why(core, addon_package, caplog):
-    preview = importlib.import_module(f"{addon_package}.operators.noise_preview")
+    preview = importlib.import_module(f"{addon_package}.operators.noise.preview")
     ob = grid_mesh("Grid")
     noise = panel_settings()
     scene = bpy.context.scene

@@ -83,7 +83,7 @@ def test_matches_the_core_on_a_sphere_and_reads_the_selection(core, addon):
     box = cube("Box")
     bpy.context.view_layer.update()
     bpy.ops.animtools.mass_properties(density=7.0)
-    vertices, triangles = addon("mass_properties").world_triangles(bpy.context, ball, True)
+    vertices, triangles = addon("dynamics.mass_properties").world_triangles(bpy.context, ball, True)
     assert len(triangles) == 24 * 10 * 2 + 2 * 24
     expected = core.dynamics.mesh_mass_properties(vertices, triangles, 7.0)
     assert ball["animtools_mass"] == pytest.approx(expected.mass, rel=1e-12)
@@ -140,7 +140,7 @@ def empty(name, location):
 
 
 def location_keys(addon, ob):
-    compat, keyframes = addon("compat"), addon("keyframes")
+    compat, keyframes = addon("compat"), addon("_keyframes")
     frames = None
     values = []
     for index in range(3):

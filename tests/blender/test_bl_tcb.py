@@ -12,8 +12,8 @@ VALUES = np.array([[0.0, 3.0, -1.0, 2.0, 0.5], [1.0, 1.5, 4.0, 0.0, -2.0], [5.0,
 
 @pytest.fixture
 def modules(addon_package):
-    return {name: importlib.import_module(f"{addon_package}.operators.{name}")
-            for name in ("compat", "keyframes", "tcb_solve")}
+    paths = {"compat": "compat", "keyframes": "_keyframes", "tcb_solve": "curves.tcb_solve"}
+    return {name: importlib.import_module(f"{addon_package}.operators.{path}") for name, path in paths.items()}
 
 
 @pytest.fixture

@@ -30,8 +30,8 @@ THIS_SERIES = f"{bpy.app.version[0]}.{bpy.app.version[1]}"
 
 def _modules():
     package = blender_session.enable_extension(prefer_checkout=True)
-    names = ("compat", "keyframes", "tcb_solve")
-    modules = {name: importlib.import_module(f"{package}.operators.{name}") for name in names}
+    paths = {"compat": "compat", "keyframes": "_keyframes", "tcb_solve": "curves.tcb_solve"}
+    modules = {name: importlib.import_module(f"{package}.operators.{path}") for name, path in paths.items()}
     modules["core"] = importlib.import_module(f"{package}.animtools")
     return modules
 

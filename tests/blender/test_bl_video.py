@@ -14,7 +14,7 @@ def render_state(scene):
 
 @pytest.fixture
 def timecode(addon_package):
-    return importlib.import_module(f"{addon_package}.operators.video").current_timecode
+    return importlib.import_module(f"{addon_package}.operators.camera.video").current_timecode
 
 
 def test_ntsc_sets_raster_pixel_aspect_rate_and_a_minute_of_frames(core):

@@ -1,0 +1,188 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""A Blender curve through points that is exactly the chosen spline, and motion along it."""
+
+import bmesh
+import bpy
+import numpy as np
+
+from ...animtools import curves
+from .. import _common, _keyframes, compat
+
+KIND_ITEMS = [
+    ('catmull_rom', "Catmull-Rom", "Uniform Catmull-Rom (Eqs. B.75, B.76)"),
+    ('centripetal', "Centripetal Catmull-Rom", "Knots spaced by the square root of chord length"),
+    ('chordal', "Chordal Catmull-Rom", "Knots spaced by chord length"),
+    ('tcb', "Kochanek-Bartels", "Tension, continuity and bias at every point (Eq. B.88)"),
+    ('bisector', "Bisector Tangents", "Tangents perpendicular to the angle bisector (Fig. B.40)"),
+    ('relative_length', "Relative Lengths", "Tangents scaled by neighbouring segment lengths (Eqs. B.78, B.79)"),
+    ('blended_parabolas', "Blended Parabolas", "Overlapping parabolas blended linearly (B.5.8)"),
+    ('b_spline', "B-Spline", "Uniform cubic B-spline: approximates the points (Eq. B.89)"),
+]
+SOURCE_ITEMS = [
+    ('OBJECTS', "Objects", "The origins of the named objects, in the order named, or of the selected ones"),
+    ('CURVE', "Curve Points", "The points of the active curve's first spline"),
+    ('VERTICES', "Mesh Vertices", "The active mesh's selected vertices, in the order they were selected"
+     " (Edit Mode's selection history; vertices without one follow by index)"),
+]
+TIMING_ITEMS = [
+    ('constant', "Constant Speed", "Equal distance along the path every frame"),
+    ('parabolic', "Ease In and Out", "Constant acceleration, cruise, constant deceleration"),
+    ('sine', "Sine Ease", "Sinusoidal ease in and out"),
+]
+
+
+def _object_points(context, names):
+    if names.strip():
+        objects = _common.objects_named(names)
+    else:
+        # Blender keeps no selection order for objects: the active object
+        # leads, the others follow by name.
+        active = context.active_object
+        others = sorted((ob for ob in context.selected_objects if ob != active), key=lambda ob: ob.name)
+        objects = ([active] if active is not None and active.select_get() else []) + others
+    return np.array([ob.matrix_world.translation for ob in objects], dtype=np.float64).reshape(-1, 3)
+
+
+def _curve_points(context):
+    ob = context.active_object
+    if ob is None or ob.type != 'CURVE' or not ob.data.splines:
+        raise _common.OperatorInputError("Make a curve with at least one spline the active object")
+    spline = ob.data.splines[0]
+    source = spline.bezier_points if spline.type == 'BEZIER' else spline.points
+    width = 3 if spline.type == 'BEZIER' else 4
+    flat = np.empty(len(source) * width)
+    source.foreach_get("co", flat)
+    local = flat.reshape(-1, width)[:, :3]
+    return _common.transform_points(ob, local)
+
+
+def _selection_order(mesh):
+    """Selected vertices of a BMesh: those in its selection history first, in the order
+    they were picked, then the other selected ones by index."""
+    history = [element for element in compat.select_history(mesh)
+               if isinstance(element, bmesh.types.BMVert) and element.select]
+    picked = set(history)
+    return history + [v for v in mesh.verts if v.select and v not in picked]
+
+
+def _vertex_points(context):
+    ob = context.active_object
+    if ob is None or ob.type != 'MESH':
+        raise _common.OperatorInputError("Make a mesh the active object")
+    if ob.mode == 'EDIT':
+        mesh = bmesh.from_edit_mesh(ob.data)
+        local = np.array([v.co for v in _selection_order(mesh)], dtype=np.float64).reshape(-1, 3)
+    else:
+        # Leaving Edit Mode stores the selection history in the mesh, and a
+        # BMesh made from the mesh reads it back.
+        mesh = bmesh.new()
+        try:
+            mesh.from_mesh(ob.data)
+            local = np.array([v.co for v in _selection_order(mesh)], dtype=np.float64).reshape(-1, 3)
+        finally:
+            mesh.free()
+    return _common.transform_points(ob, local)
+
+
+def write_bezier_curve(name, spline, closed, collection):
+    """A new curve object whose single Bezier spline is exactly ``spline``."""
+    co, left, right = curves.bezier_points(spline, closed)
+    count = len(co)
+    data = bpy.data.curves.new(name, 'CURVE')
+    data.dimensions = '3D'
+    data.resolution_u = 24
+    bezier = data.splines.new('BEZIER')
+    bezier.bezier_points.add(count - 1)
+    points = bezier.bezier_points
+    free = np.zeros(count, dtype=np.int32)  # 'FREE'
+    for attribute, values in (("co", co), ("handle_left", left), ("handle_right", right)):
+        points.foreach_set(attribute, np.ascontiguousarray(values, dtype=np.float32).reshape(-1))
+    points.foreach_set("handle_left_type", free)
+    points.foreach_set("handle_right_type", free)
+    bezier.use_cyclic_u = closed
+    ob = bpy.data.objects.new(name, data)
+    collection.objects.link(ob)
+    return ob
+
+
+class ANIMTOOLS_OT_spline_path(bpy.types.Operator):
+    """Create a curve through points that is exactly the chosen spline, optionally animating an object along it"""
+
+    bl_idname = "animtools.spline_path"
+    bl_label = "Spline Path"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    kind: bpy.props.EnumProperty(name="Spline", items=KIND_ITEMS, default='catmull_rom')
+    source: bpy.props.EnumProperty(name="Points", items=SOURCE_ITEMS, default='OBJECTS')
+    objects: bpy.props.StringProperty(
+        name="Objects", description='Comma-separated object names in path order, "in quotes" where a name has a'
+                                    " comma or edge spaces (empty: selection)")
+    closed: bpy.props.BoolProperty(name="Closed", default=False)
+    tension: bpy.props.FloatProperty(name="Tension", default=0.0, soft_min=-1.0, soft_max=1.0)
+    continuity: bpy.props.FloatProperty(name="Continuity", default=0.0, soft_min=-1.0, soft_max=1.0)
+    bias: bpy.props.FloatProperty(name="Bias", default=0.0, soft_min=-1.0, soft_max=1.0)
+    animate: bpy.props.StringProperty(name="Animate", description="Object to move along the path (empty: none)")
+    frame_start: bpy.props.IntProperty(name="Start", default=1)
+    frame_end: bpy.props.IntProperty(name="End", default=100)
+    timing: bpy.props.EnumProperty(name="Timing", items=TIMING_ITEMS, default='constant')
+    # Soft limits: the core refuses an ease outside [0, 1] by name instead of a silent clamp.
+    ease_in: bpy.props.FloatProperty(name="Ease In", default=0.2, soft_min=0.0, soft_max=1.0)
+    ease_out: bpy.props.FloatProperty(name="Ease Out", default=0.2, soft_min=0.0, soft_max=1.0)
+    follow: bpy.props.BoolProperty(name="Follow Tangent", default=False,
+                                   description="Also key rotation: +Y along the path, +Z up")
+
+    @classmethod
+    def poll(cls, context):
+        # Edit Mode too, where the mesh-vertex source reads the selection history.
+        if context.mode not in {'OBJECT', 'EDIT_MESH'}:
+            cls.poll_message_set("Switch to Object Mode (or to a mesh's Edit Mode for its vertices)")
+            return False
+        return True
+
+    @_common.reports_errors
+    def execute(self, context):
+        editing = context.mode == 'EDIT_MESH'
+        if editing and self.source != 'VERTICES':
+            raise _common.OperatorInputError("In Edit Mode only the mesh-vertex source works; switch to Object Mode")
+        if self.source == 'OBJECTS':
+            points = _object_points(context, self.objects)
+        elif self.source == 'CURVE':
+            points = _curve_points(context)
+        else:
+            points = _vertex_points(context)
+        needed = 4 if self.kind == 'b_spline' else (3 if self.kind == 'blended_parabolas' else 2)
+        if len(points) < needed:
+            raise _common.OperatorInputError(f"{self.kind.replace('_', ' ')} needs at least {needed} points, got {len(points)}")
+        spline = curves.path_spline(points, self.kind, self.closed, self.tension, self.continuity, self.bias)
+
+        mover = None
+        if self.animate:
+            mover = bpy.data.objects.get(self.animate)
+            if mover is None:
+                raise _common.OperatorInputError(f"No object named {self.animate!r} to animate")
+            _common.check_editable(mover)
+            if mover.parent is not None:
+                # Keys are in the parent's space; a parented mover would be offset.
+                raise _common.OperatorInputError(f"{mover.name!r} has a parent; clear it to animate in world space")
+            frames = _common.frame_range(self.frame_start, self.frame_end)
+            ease = (self.ease_in, self.ease_out) if self.timing == 'parabolic' else (0.0, 0.0)
+            positions, tangents = curves.travel(spline, len(frames), self.timing, *ease)
+            rotations = curves.follow_rotations(tangents) if self.follow else None
+
+        if editing:
+            # New objects need an Object Mode undo step: an Edit Mode one would not remove them.
+            bpy.ops.object.mode_set(mode='OBJECT')
+        collection = _common.ensure_collection(context, _common.preferences(context).collection_name)
+        path = write_bezier_curve(f"Path {dict((k, n) for k, n, _ in KIND_ITEMS)[self.kind]}",
+                                  spline, self.closed, collection)
+        if mover is not None:
+            _keyframes.write_channels(mover, "location", frames, positions)
+            if rotations is not None:
+                mover.rotation_mode = 'QUATERNION'
+                _keyframes.write_channels(mover, "rotation_quaternion", frames, rotations)
+        self.report({'INFO'}, f"{path.name}: {len(spline.control)} segments through {len(points)} points")
+        return {'FINISHED'}
+
+
+classes = (ANIMTOOLS_OT_spline_path,)
+register, unregister = bpy.utils.register_classes_factory(classes)

@@ -1,0 +1,155 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Per-key TCB and ease settings, stored on the Action so they live in the .blend.
+
+``Action.animtools_tcb`` holds one record per F-curve that TCB was applied
+to: the channel it belongs to, its rule, end condition and ease tolerance,
+one entry per key the user set (frame plus t, c, b and ease), the frames of
+the keys AnimTools inserted to represent ease, and a signature of the keys
+as last solved, so an edit can be noticed and the curve solved again.
+
+A record belongs to its action and is identified by ``(data_path,
+array_index)``.  The slot identifier it also keeps only tells apart curves
+of the same channel in different slots of one action.  It cannot be the
+key: a file saved on 4.2/4.3 stores '' there and Blender 4.4+ moves such an
+action's curves into a slot of its own when it loads the file, 4.2 knows no
+slots at all, and renaming a slot changes its identifier.  See
+:func:`pair_records`.
+"""
+
+import bpy
+
+from .. import compat
+
+RULE_ITEMS = [
+    ('time_adjusted', "Time Adjusted", "Keep speed continuous in time on unevenly spaced keys"),
+    ('unadjusted', "Unadjusted", "The book's tangents per segment, as if keys were evenly spaced"),
+]
+END_ITEMS = [
+    ('natural', "Natural", "Zero second derivative at the first and last key"),
+    ('auto', "Automatic (B.77)", "The book's automatic end tangent (Eq. B.77)"),
+    ('parabolic', "Parabolic", "The slope of the parabola through the first (last) three keys"),
+]
+
+
+#: The range of each stored key value; the core rejects values outside it.
+LIMITS = {"tension": (-1.0, 1.0), "continuity": (-1.0, 1.0), "bias": (-1.0, 1.0),
+          "ease_to": (0.0, 1.0), "ease_from": (0.0, 1.0)}
+
+
+def _parameter(name, description):
+    # Soft limits only: an out-of-range value from a script is refused when
+    # the curve is solved, naming the key, instead of clamped silently.  No
+    # update callback: the depsgraph handler notices the edit through the
+    # record's signature (and Python update callbacks on Action properties
+    # crash the 4.2 bpy module at exit).
+    low, high = LIMITS[name.lower().replace(" ", "_")]
+    return bpy.props.FloatProperty(name=name, description=description, default=0.0, soft_min=low, soft_max=high)
+
+
+class ANIMTOOLS_PG_tcb_key(bpy.types.PropertyGroup):
+    frame: bpy.props.FloatProperty(name="Frame", description="Frame of the key as last solved")
+    index: bpy.props.IntProperty(name="Index", description="Position among the curve's own keys as last solved")
+    tension: _parameter("Tension", "Tightness at the key: 1 flattens it, -1 overshoots (Eq. B.85)")
+    continuity: _parameter("Continuity", "0 is smooth; other values make a corner (Eq. B.86)")
+    bias: _parameter("Bias", "Lean of the tangent to the previous (-1) or next (+1) key (Eq. B.87)")
+    ease_to: _parameter("Ease To", "Slow down into this key (0: none, 1: the whole segment)")
+    ease_from: _parameter("Ease From", "Speed up out of this key (0: none, 1: the whole segment)")
+
+
+class ANIMTOOLS_PG_frame(bpy.types.PropertyGroup):
+    frame: bpy.props.FloatProperty(name="Frame")
+
+
+class ANIMTOOLS_PG_tcb_curve(bpy.types.PropertyGroup):
+    slot: bpy.props.StringProperty(name="Slot", description="Identifier of the action slot when last solved "
+                                   "('' if saved before 4.4); tells apart one channel's curves in several slots")
+    data_path: bpy.props.StringProperty(name="Data Path")
+    array_index: bpy.props.IntProperty(name="Index")
+    rule: bpy.props.EnumProperty(name="Rule", items=RULE_ITEMS, default='time_adjusted')
+    end: bpy.props.EnumProperty(name="Ends", items=END_ITEMS, default='natural')
+    tolerance: bpy.props.FloatProperty(name="Ease Tolerance", default=1e-3, soft_min=1e-7,
+                                       description="Largest distance between the keys Blender plays and the exact eased curve")
+    keys: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_tcb_key)
+    inserted: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_frame)
+    key_count: bpy.props.IntProperty(name="Keys", description="Number of the curve's own keys as last solved")
+    signature: bpy.props.StringProperty(name="Signature", options={'HIDDEN'})
+    max_error: bpy.props.FloatProperty(name="Ease Error", description="Error bound achieved at the last solve")
+
+
+def pair_records(action):
+    """Every TCB record of ``action`` with its F-curve, or None where the curve is gone.
+
+    Records and curves pair up per channel ``(data_path, array_index)``.
+    A record pairs first with the curve of its own slot; a record whose
+    slot animates no such channel (saved before 4.4, made on a version
+    without slots, or its slot renamed) pairs with the one curve of that
+    channel left over, when exactly one record and one curve are left.
+    Anything more ambiguous stays unpaired rather than guess.
+    """
+    curves = {}
+    for identifier, fcurve in compat.action_curves(action):
+        curves.setdefault((fcurve.data_path, fcurve.array_index), {})[identifier] = fcurve
+    records = {}
+    for record in action.animtools_tcb:
+        records.setdefault((record.data_path, record.array_index), []).append(record)
+    pairs = []
+    for channel, group in records.items():
+        by_slot = dict(curves.get(channel, {}))
+        left = []
+        for record in group:
+            fcurve = by_slot.pop(record.slot, None)
+            if fcurve is None:
+                left.append(record)
+            else:
+                pairs.append((record, fcurve))
+        if len(left) == 1 and len(by_slot) == 1:
+            pairs.append((left[0], next(iter(by_slot.values()))))
+        else:
+            pairs.extend((record, None) for record in left)
+    return pairs
+
+
+def curve_record(action, fcurve, create=False):
+    """The record of ``fcurve`` (an F-curve of ``action``), created on request."""
+    for record, paired in pair_records(action):
+        if paired == fcurve:
+            return record
+    if not create:
+        return None
+    record = action.animtools_tcb.add()
+    record.slot = compat.fcurve_slot_identifier(action, fcurve)
+    record.data_path, record.array_index = fcurve.data_path, fcurve.array_index
+    return record
+
+
+def adopt(record, action, fcurve):
+    """Store the identifier of the slot ``fcurve`` is in now, so the pairing stays unique.
+
+    Needs write access to the action (not in a panel's draw).  Without
+    slots the identifier is ''; a stored one is then kept, so a file that
+    visits 4.2 still knows its slots when it comes back.
+    """
+    identifier = compat.fcurve_slot_identifier(action, fcurve)
+    if identifier and record.slot != identifier:
+        record.slot = identifier
+
+
+def adopt_all(action):
+    """:func:`adopt` for every record of ``action`` that pairs with a curve."""
+    for record, fcurve in pair_records(action):
+        if fcurve is not None:
+            adopt(record, action, fcurve)
+
+
+classes = (ANIMTOOLS_PG_tcb_key, ANIMTOOLS_PG_frame, ANIMTOOLS_PG_tcb_curve)
+_register_classes, _unregister_classes = bpy.utils.register_classes_factory(classes)
+
+
+def register():
+    _register_classes()
+    bpy.types.Action.animtools_tcb = bpy.props.CollectionProperty(type=ANIMTOOLS_PG_tcb_curve)
+
+
+def unregister():
+    del bpy.types.Action.animtools_tcb
+    _unregister_classes()

@@ -1,0 +1,148 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Operators that put keys under Kochanek-Bartels (TCB) control (B.5.11)."""
+
+import bpy
+import numpy as np
+
+from ...animtools.errors import AnimToolsError
+from .. import _common, compat
+from . import tcb_data, tcb_solve
+
+SCOPE_ITEMS = [
+    ('AUTO', "Auto", "In the Graph Editor the selected keys of the selected F-curves; "
+                     "elsewhere every key of the active object's action"),
+    ('SELECTED', "Selected Keys", "Only the selected keys (of every F-curve of the object outside the Graph Editor)"),
+    ('ALL', "All Keys", "Every key of the chosen F-curves"),
+]
+
+
+def _target_curves(context, object_name):
+    """(id, slot identifier, fcurves, in_graph_editor) the operator works on."""
+    if object_name:
+        ob = bpy.data.objects.get(object_name)
+        if ob is None:
+            raise _common.OperatorInputError(f"No object named {object_name!r}")
+    else:
+        ob = context.active_object
+    in_graph_editor = context.space_data is not None and context.space_data.type == 'GRAPH_EDITOR'
+    if in_graph_editor and not object_name:
+        curves = list(getattr(context, "selected_editable_fcurves", None) or [])
+        return curves, in_graph_editor
+    if ob is None:
+        raise _common.OperatorInputError("No object: make one active or name it in 'object'")
+    curves = list(compat.fcurves(ob))
+    if not curves:
+        raise _common.OperatorInputError(f"{ob.name!r} has no animation to interpolate")
+    return curves, in_graph_editor
+
+
+class ANIMTOOLS_OT_tcb_interpolate(bpy.types.Operator):
+    """Interpolate keys with Kochanek-Bartels tension, continuity and bias, written as exact Bezier keys"""
+
+    bl_idname = "animtools.tcb_interpolate"
+    bl_label = "TCB Interpolate"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    tension: bpy.props.FloatProperty(name="Tension", default=0.0, soft_min=-1.0, soft_max=1.0,
+                                     description="1 flattens the key, -1 overshoots (Eq. B.85)")
+    continuity: bpy.props.FloatProperty(name="Continuity", default=0.0, soft_min=-1.0, soft_max=1.0,
+                                        description="0 is smooth; other values make a corner (Eq. B.86)")
+    bias: bpy.props.FloatProperty(name="Bias", default=0.0, soft_min=-1.0, soft_max=1.0,
+                                  description="Lean towards the previous (-1) or next (+1) key (Eq. B.87)")
+    ease_to: bpy.props.FloatProperty(name="Ease To", default=0.0, soft_min=0.0, soft_max=1.0,
+                                     description="Slow down into the keys")
+    ease_from: bpy.props.FloatProperty(name="Ease From", default=0.0, soft_min=0.0, soft_max=1.0,
+                                       description="Speed up out of the keys")
+    scope: bpy.props.EnumProperty(name="Keys", items=SCOPE_ITEMS, default='AUTO')
+    rule: bpy.props.EnumProperty(name="Rule", items=tcb_data.RULE_ITEMS, default='time_adjusted')
+    end: bpy.props.EnumProperty(name="Ends", items=tcb_data.END_ITEMS, default='natural')
+    tolerance: bpy.props.FloatProperty(name="Ease Tolerance", default=1e-3, soft_min=1e-7, precision=6,
+                                       description="Largest distance allowed between the written keys and the exact eased curve")
+    object: bpy.props.StringProperty(name="Object", description="Object whose action to change (empty: active)")
+
+    @_common.reports_errors
+    def execute(self, context):
+        curves, in_graph_editor = _target_curves(context, self.object)
+        if not curves:
+            raise _common.OperatorInputError("No F-curves selected")
+        selected_only = self.scope == 'SELECTED' or (self.scope == 'AUTO' and in_graph_editor)
+        plans = []
+        for fcurve in curves:
+            action = tcb_solve.owner_of(fcurve)
+            _common.check_editable(action)
+            record = tcb_data.curve_record(action, fcurve)
+            points = tcb_solve.read_points(fcurve)
+            own = ~tcb_solve.split_inserted(points, record)
+            frames = points["co"][own, 0].astype(np.float64)
+            if not np.all(np.isfinite(points["co"][own])):
+                raise _common.OperatorInputError(f"{tcb_solve.describe(fcurve)} has keys that are not finite numbers")
+            chosen = points["select_control_point"][own] if selected_only else np.ones(len(frames), dtype=bool)
+            if not chosen.any():
+                continue
+            parameters = tcb_solve.stored_parameters(record, frames)
+            parameters.is_tcb[chosen] = True
+            for name in tcb_solve.PARAMETERS:
+                parameters.values[name][chosen] = getattr(self, name)
+            plans.append((fcurve, action, record, tcb_solve.plan(
+                fcurve, record, parameters, self.rule, self.end, self.tolerance)))
+        if not plans:
+            raise _common.OperatorInputError("No keys selected on the chosen F-curves")
+
+        for fcurve, action, record, result in plans:
+            if record is None:
+                record = tcb_data.curve_record(action, fcurve, create=True)
+            else:
+                tcb_data.adopt(record, action, fcurve)
+            tcb_solve.apply(fcurve, record, result, self.rule, self.end, self.tolerance)
+        keys = sum(int(result.is_tcb.sum()) for *_, result in plans)
+        inserted = sum(len(result.inserted_frames) for *_, result in plans)
+        message = f"TCB on {keys} keys of {len(plans)} F-curve(s)"
+        if inserted:
+            worst = max(result.max_error for *_, result in plans)
+            message += f"; ease added {inserted} keys, within {worst:.3g} of the exact curve"
+        self.report({'INFO'}, message)
+        return {'FINISHED'}
+
+
+class ANIMTOOLS_OT_tcb_refresh(bpy.types.Operator):
+    """Solve every TCB curve again from its stored settings"""
+
+    bl_idname = "animtools.tcb_refresh"
+    bl_label = "Refresh TCB Curves"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @_common.reports_errors
+    def execute(self, context):
+        # Plan every curve before writing any, so one bad record changes nothing.
+        plans, failures, gone = [], [], []
+        for action in bpy.data.actions:
+            if action.library is not None:
+                continue
+            for record, fcurve in tcb_data.pair_records(action):
+                if fcurve is None:
+                    gone.append(f"{action.name!r} {record.data_path}[{record.array_index}]")
+                    continue
+                try:
+                    plans.append((action, record, fcurve, tcb_solve.plan(fcurve, record)))
+                except AnimToolsError as error:
+                    failures.append(f"{action.name!r} {error}")
+        if failures:
+            raise _common.OperatorInputError(
+                f"Nothing changed; cannot solve {len(failures)} TCB curve(s): {'; '.join(failures)}")
+        for action, record, fcurve, result in plans:
+            tcb_solve.apply(fcurve, record, result)
+            tcb_data.adopt(record, action, fcurve)
+        message = f"Solved {len(plans)} TCB curve(s)"
+        if gone:
+            # Kept, not deleted: the curve may come back (undo, the slot
+            # assigned again, or a file back from a version that shows fewer
+            # slots), and its settings would otherwise be lost for good.
+            self.report({'WARNING'}, f"{message}; kept the settings of {len(gone)} whose F-curve is gone: "
+                                     f"{', '.join(gone)}")
+        else:
+            self.report({'INFO'}, message)
+        return {'FINISHED'}
+
+
+classes = (ANIMTOOLS_OT_tcb_interpolate, ANIMTOOLS_OT_tcb_refresh)
+register, unregister = bpy.utils.register_classes_factory(classes)

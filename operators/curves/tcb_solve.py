@@ -1,0 +1,291 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Solve an F-curve's TCB keys with the core and write the result as Bezier keys.
+
+Reading and writing go through ``foreach_get``/``foreach_set`` on every key
+attribute at once.  Planning (:func:`plan`) never changes Blender data, so
+an operator can plan every curve first and write only when all succeeded.
+"""
+
+import contextlib
+import hashlib
+from typing import NamedTuple
+
+import bpy
+import numpy as np
+
+from ...animtools import curves
+from ...animtools.errors import AnimToolsError
+from . import tcb_data
+
+
+def _enum_values(name):
+    return {item.identifier: item.value for item in bpy.types.Keyframe.bl_rna.properties[name].enum_items}
+
+
+HANDLE_TYPES = _enum_values("handle_left_type")
+INTERPOLATIONS = _enum_values("interpolation")
+KEY_TYPES = _enum_values("type")
+
+#: Every attribute of a key that must survive a rewrite: (width, dtype).
+KEY_FIELDS = {
+    "co": (2, np.float32), "handle_left": (2, np.float32), "handle_right": (2, np.float32),
+    "handle_left_type": (1, np.int32), "handle_right_type": (1, np.int32),
+    "interpolation": (1, np.int32), "easing": (1, np.int32), "type": (1, np.int32),
+    "back": (1, np.float32), "amplitude": (1, np.float32), "period": (1, np.float32),
+    "select_control_point": (1, bool), "select_left_handle": (1, bool), "select_right_handle": (1, bool),
+}
+PARAMETERS = ("tension", "continuity", "bias", "ease_to", "ease_from")
+# Keys AnimTools inserted to represent ease are found by frame, to this precision.
+_FRAME_MATCH = 1e-3
+
+
+def read_points(fcurve):
+    count = len(fcurve.keyframe_points)
+    points = {}
+    for name, (width, dtype) in KEY_FIELDS.items():
+        buffer = np.empty(count * width, dtype=dtype)
+        fcurve.keyframe_points.foreach_get(name, buffer)
+        points[name] = buffer.reshape(count, width) if width > 1 else buffer
+    return points
+
+
+def write_points(fcurve, points):
+    keys = fcurve.keyframe_points
+    keys.clear()
+    keys.add(len(points["co"]))
+    for name, (_, dtype) in KEY_FIELDS.items():
+        keys.foreach_set(name, np.ascontiguousarray(points[name], dtype=dtype).reshape(-1))
+    fcurve.update()
+
+
+def signature(points, record):
+    """A digest of the keys' frames and values and the record's settings, to notice edits."""
+    digest = hashlib.sha1(np.ascontiguousarray(points["co"], dtype=np.float32).tobytes())
+    settings = [record.rule, record.end, record.tolerance]
+    settings += [(key.index, *(getattr(key, name) for name in PARAMETERS)) for key in record.keys]
+    digest.update(repr(settings).encode())
+    return digest.hexdigest()
+
+
+class Parameters(NamedTuple):
+    """Per user key: whether it is a TCB key, and its five values."""
+
+    is_tcb: np.ndarray
+    values: dict
+
+
+class Plan(NamedTuple):
+    points: dict
+    user_frames: np.ndarray
+    is_tcb: np.ndarray
+    values: dict
+    inserted_frames: np.ndarray
+    max_error: float
+
+
+def owner_of(fcurve):
+    """The action holding ``fcurve``."""
+    action = fcurve.id_data
+    if not isinstance(action, bpy.types.Action):
+        raise AnimToolsError(f"{describe(fcurve)} is not part of an action")
+    return action
+
+
+def record_for(fcurve):
+    """The stored TCB record of ``fcurve``, or None (always for a driver's F-curve)."""
+    if not isinstance(fcurve.id_data, bpy.types.Action):
+        return None
+    return tcb_data.curve_record(fcurve.id_data, fcurve)
+
+
+def active_key(fcurve, record, frame):
+    """The record's key for the selected key nearest ``frame`` (the panel's "active" key), or None."""
+    if record is None or not len(record.keys):
+        return None
+    points = read_points(fcurve)
+    own = ~split_inserted(points, record)
+    selected = points["select_control_point"][own]
+    frames = points["co"][own, 0]
+    if not selected.any():
+        return None
+    candidates = np.flatnonzero(selected)
+    nearest = candidates[np.argmin(np.abs(frames[candidates] - frame))]
+    for key in record.keys:
+        if key.index == nearest and abs(key.frame - frames[nearest]) <= _FRAME_MATCH:
+            return key
+    return None
+
+
+def describe(fcurve):
+    return f"{fcurve.data_path}[{fcurve.array_index}]"
+
+
+def split_inserted(points, record):
+    """Mask of keys that AnimTools inserted for ease (and may replace)."""
+    frames = points["co"][:, 0].astype(np.float64)
+    inserted = np.array([item.frame for item in record.inserted]) if record is not None else np.zeros(0)
+    generated = points["type"] == KEY_TYPES['GENERATED']
+    if not len(inserted):
+        return np.zeros(len(frames), dtype=bool)
+    near = np.min(np.abs(frames[:, None] - inserted[None, :]), axis=1) <= _FRAME_MATCH
+    return near & generated
+
+
+def stored_parameters(record, user_frames):
+    """The record's TCB keys matched to the curve's current user keys.
+
+    With as many keys as at the last solve they match by position, so
+    moved keys keep their settings; otherwise by frame.
+    """
+    count = len(user_frames)
+    is_tcb = np.zeros(count, dtype=bool)
+    values = {name: np.zeros(count) for name in PARAMETERS}
+    if record is None:
+        return Parameters(is_tcb, values)
+    by_position = record.key_count == count
+    for key in record.keys:
+        if by_position:
+            index = key.index if 0 <= key.index < count else None
+        else:
+            distance = np.abs(user_frames - key.frame)
+            index = int(np.argmin(distance)) if distance.min() <= _FRAME_MATCH else None
+        if index is None:
+            continue
+        is_tcb[index] = True
+        for name in PARAMETERS:
+            values[name][index] = getattr(key, name)
+    return Parameters(is_tcb, values)
+
+
+def _check_parameters(fcurve, frames, is_tcb, settings):
+    """Refuse values outside their range, naming the key by its frame.
+
+    The core refuses them too, but can only say which position; stored
+    values set from a script reach here without any other check.
+    """
+    for name, (low, high) in tcb_data.LIMITS.items():
+        values = settings[name]
+        outside = is_tcb & ~((values >= low) & (values <= high))
+        if outside.any():
+            first = int(np.flatnonzero(outside)[0])
+            raise AnimToolsError(f"{describe(fcurve)}: the key at frame {frames[first]:g}: "
+                                 f"{name} must lie in [{low:g}, {high:g}], got {values[first]:g}")
+
+
+def plan(fcurve, record, parameters=None, rule=None, end=None, tolerance=None):
+    """Work out the new keys of ``fcurve``; raises AnimToolsError, changes nothing.
+
+    ``parameters`` (from :func:`stored_parameters`, possibly edited) default
+    to the record's; ``rule``, ``end`` and ``tolerance`` to the record's.
+    """
+    points = read_points(fcurve)
+    inserted = split_inserted(points, record)
+    user = {name: array[~inserted] for name, array in points.items()}
+    frames = user["co"][:, 0].astype(np.float64)
+    values = user["co"][:, 1].astype(np.float64)
+    if len(frames) < 2:
+        raise AnimToolsError(f"{describe(fcurve)} has {len(frames)} key(s); TCB needs at least 2")
+    if parameters is None:
+        parameters = stored_parameters(record, frames)
+    rule = rule or (record.rule if record else 'time_adjusted')
+    end = end or (record.end if record else 'natural')
+    tolerance = tolerance or (record.tolerance if record else 1e-3)
+    is_tcb = parameters.is_tcb
+    settings = parameters.values
+    _check_parameters(fcurve, frames, is_tcb, settings)
+    # Ease needs a TCB key at both ends of its segment.
+    both = np.concatenate([is_tcb[:-1] & is_tcb[1:], [False]])
+    ease_from = np.where(both, settings["ease_from"], 0.0)
+    ease_to = np.where(np.concatenate([[False], both[:-1]]), settings["ease_to"], 0.0)
+    try:
+        eased = curves.eased_kochanek_bartels(frames, values, settings["tension"], settings["continuity"],
+                                           settings["bias"], ease_to, ease_from, rule=rule, end=end)
+        fit = curves.fit_cubics(eased, tolerance)
+    except AnimToolsError as error:
+        raise AnimToolsError(f"{describe(fcurve)}: {error}") from None
+    left, right = curves.fcurve_handles(fit.spline)
+    knot_is_user = np.isin(fit.spline.knots, frames)
+    user_knot = np.flatnonzero(knot_is_user)
+    new_knot = np.flatnonzero(~knot_is_user)
+
+    user["handle_left"] = np.where(is_tcb[:, None], left[user_knot], user["handle_left"])
+    user["handle_right"] = np.where(is_tcb[:, None], right[user_knot], user["handle_right"])
+    for name in ("handle_left_type", "handle_right_type"):
+        user[name] = np.where(is_tcb, HANDLE_TYPES['FREE'], user[name])
+    user["interpolation"] = np.where(is_tcb, INTERPOLATIONS['BEZIER'], user["interpolation"])
+
+    count = len(new_knot)
+    added = {name: np.zeros((count, width) if width > 1 else count, dtype=dtype)
+             for name, (width, dtype) in KEY_FIELDS.items()}
+    added["co"] = np.stack([fit.spline.knots[new_knot], fit.spline.evaluate(fit.spline.knots[new_knot])], axis=1)
+    added["handle_left"], added["handle_right"] = left[new_knot], right[new_knot]
+    added["handle_left_type"][:] = added["handle_right_type"][:] = HANDLE_TYPES['FREE']
+    added["interpolation"][:] = INTERPOLATIONS['BEZIER']
+    added["type"][:] = KEY_TYPES['GENERATED']
+    order = np.argsort(np.concatenate([frames, fit.spline.knots[new_knot]]), kind="stable")
+    merged = {name: np.concatenate([user[name], added[name]])[order] for name in KEY_FIELDS}
+    return Plan(merged, frames, is_tcb, settings, fit.spline.knots[new_knot], fit.max_error)
+
+
+_solving = False
+
+
+@contextlib.contextmanager
+def _solving_now():
+    """While AnimTools writes keys and records, edits it causes must not trigger a re-solve."""
+    global _solving
+    previous, _solving = _solving, True
+    try:
+        yield
+    finally:
+        _solving = previous
+
+
+def apply(fcurve, record, result, rule=None, end=None, tolerance=None):
+    """Write a plan's keys and remember its settings in ``record``."""
+    with _solving_now():
+        write_points(fcurve, result.points)
+        if rule:
+            record.rule = rule
+        if end:
+            record.end = end
+        if tolerance:
+            record.tolerance = tolerance
+        record.keys.clear()
+        for index in np.flatnonzero(result.is_tcb):
+            key = record.keys.add()
+            key.frame = float(result.user_frames[index])
+            key.index = int(index)
+            for name in PARAMETERS:
+                setattr(key, name, float(result.values[name][index]))
+        record.inserted.clear()
+        for frame in result.inserted_frames:
+            record.inserted.add().frame = float(frame)
+        record.key_count = len(result.user_frames)
+        record.max_error = result.max_error
+        record.signature = signature(read_points(fcurve), record)
+
+
+def resolve(action, record, fcurve):
+    """Solve one stored curve again from its record; returns the error bound."""
+    result = plan(fcurve, record)
+    apply(fcurve, record, result)
+    if action.library is None:
+        tcb_data.adopt(record, action, fcurve)
+    return result.max_error
+
+
+def resolve_changed(actions):
+    """Solve again every stored curve whose keys changed since its last solve."""
+    if _solving:
+        return
+    for action in actions:
+        if not hasattr(action, "animtools_tcb") or action.library is not None:
+            continue
+        for record, fcurve in tcb_data.pair_records(action):
+            if fcurve is None or signature(read_points(fcurve), record) == record.signature:
+                continue
+            try:
+                resolve(action, record, fcurve)
+            except AnimToolsError as error:
+                print(f"AnimTools: cannot re-solve {action.name!r}: {error}")

@@ -1,0 +1,53 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Closest points between two objects' axes (Eq. B.30) as a measuring segment."""
+
+import bpy
+
+from ...animtools import maths
+from .. import _common
+
+_AXES = [('X', "X", "The object's local X axis"), ('Y', "Y", "The object's local Y axis"),
+         ('Z', "Z", "The object's local Z axis")]
+
+
+class ANIMTOOLS_OT_closest_points(bpy.types.Operator):
+    """Create a segment between the closest points of two objects' axis lines"""
+
+    bl_idname = "animtools.closest_points"
+    bl_label = "Closest Points Between Axes"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    first: bpy.props.StringProperty(name="First", description="First object (empty: the active object)")
+    second: bpy.props.StringProperty(name="Second", description="Second object (empty: the other selected one)")
+    axis: bpy.props.EnumProperty(name="Axis", items=_AXES, default='Z',
+                                 description="Local axis through each object's origin that defines its line")
+
+    poll = classmethod(_common.poll_object_mode)
+
+    @_common.reports_errors
+    def execute(self, context):
+        first, second = _common.named_or_selected_objects(
+            context, (self.first, self.second), 2, "Closest points")
+        column = "XYZ".index(self.axis)
+        m1, m2 = _common.world_matrix(first), _common.world_matrix(second)
+        result = maths.closest_points_between_lines(m1[:3, 3], m1[:3, column], m2[:3, 3], m2[:3, column])
+
+        prefs = _common.preferences(context)
+        collection = _common.ensure_collection(context, prefs.collection_name)
+        name = f"Closest {first.name} {second.name}"
+        mesh = bpy.data.meshes.new(name)
+        mesh.from_pydata([tuple(result.point_on_first), tuple(result.point_on_second)], [(0, 1)], [])
+        segment = bpy.data.objects.new(name, mesh)
+        segment["distance"] = float(result.distance)
+        segment["parameter_first"] = float(result.s)
+        segment["parameter_second"] = float(result.t)
+        segment["parallel"] = bool(result.parallel)
+        collection.objects.link(segment)
+
+        note = " (axes are parallel: one of many closest pairs)" if result.parallel else ""
+        self.report({'INFO'}, f"Distance {float(result.distance):.6g}{note}")
+        return {'FINISHED'}
+
+
+classes = (ANIMTOOLS_OT_closest_points,)
+register, unregister = bpy.utils.register_classes_factory(classes)

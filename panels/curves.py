@@ -1,0 +1,72 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The Curves panel in the 3D Viewport and the "AnimTools" tab of the Graph Editor sidebar."""
+
+import bpy
+
+from ..operators.curves import tcb_solve
+from ._common import SidebarTab, draw_tool
+
+
+class ANIMTOOLS_PT_view3d_curves(SidebarTab, bpy.types.Panel):
+    bl_label = "Curves"
+    bl_idname = "ANIMTOOLS_PT_view3d_curves"
+    bl_space_type = 'VIEW_3D'
+    bl_parent_id = "ANIMTOOLS_PT_view3d"
+
+    def draw(self, context):
+        draw_tool(self.layout, context, "animtools.tcb_interpolate", "Eq. B.88")
+        self.layout.operator("animtools.tcb_refresh")
+        draw_tool(self.layout, context, "animtools.spline_path", "B.5")
+
+
+class ANIMTOOLS_PT_graph_editor(SidebarTab, bpy.types.Panel):
+    bl_label = "AnimTools"
+    bl_idname = "ANIMTOOLS_PT_graph_editor"
+    bl_space_type = 'GRAPH_EDITOR'
+
+    def draw(self, context):
+        layout = self.layout
+        fcurve = context.active_editable_fcurve
+        if fcurve is None:
+            layout.label(text="No active F-curve")
+        else:
+            layout.label(text=f"{fcurve.data_path}[{fcurve.array_index}]: {len(fcurve.keyframe_points)} keys")
+        draw_tool(layout, context, "animtools.bake_slerp", "B.3.4")
+
+
+class ANIMTOOLS_PT_graph_editor_tcb(SidebarTab, bpy.types.Panel):
+    bl_label = "TCB Keys"
+    bl_idname = "ANIMTOOLS_PT_graph_editor_tcb"
+    bl_space_type = 'GRAPH_EDITOR'
+    bl_parent_id = "ANIMTOOLS_PT_graph_editor"
+
+    def draw(self, context):
+        layout = self.layout
+        draw_tool(layout, context, "animtools.tcb_interpolate", "Eq. B.88")
+        layout.operator("animtools.tcb_refresh")
+        fcurve = context.active_editable_fcurve
+        if fcurve is None:
+            return
+        record = tcb_solve.record_for(fcurve)
+        if record is None:
+            layout.label(text="The active F-curve has no TCB keys")
+            return
+        column = layout.column(align=True)
+        column.use_property_split = True
+        column.prop(record, "rule")
+        column.prop(record, "end")
+        column.prop(record, "tolerance")
+        if len(record.inserted):
+            layout.label(text=f"Ease: {len(record.inserted)} added keys, error {record.max_error:.2g}")
+        key = tcb_solve.active_key(fcurve, record, context.scene.frame_current)
+        if key is None:
+            layout.label(text="Select a TCB key to edit it")
+            return
+        box = layout.box()
+        box.label(text=f"Key at frame {key.frame:g}")
+        for name in tcb_solve.PARAMETERS:
+            box.prop(key, name, slider=True)
+
+
+classes = (ANIMTOOLS_PT_view3d_curves, ANIMTOOLS_PT_graph_editor, ANIMTOOLS_PT_graph_editor_tcb)
+register, unregister = bpy.utils.register_classes_factory(classes)
