@@ -128,9 +128,73 @@ def objects_named(names):
     return [bpy.data.objects[name] for name in wanted]
 
 
-def objects_named_or_selected(names, context):
-    """:func:`objects_named` of ``names``, or the selected objects when it is empty."""
-    return objects_named(names) if names.strip() else list(context.selected_objects)
+def resolve_objects(context, names, *, fallback='SELECTED', types=None, count=None, what="This operator"):
+    """The objects an operator acts on: those named, else those the context offers.
+
+    This is the one place operators turn their object properties into
+    objects (the vocabulary is in CONTRIBUTING.md).  ``names`` is either an
+    ``objects`` list, read by :func:`objects_named`, or a sequence of single
+    names (``object``, ``target``, ``armature``; empty ones are skipped and
+    each is taken exactly).  With no names the objects are, by ``fallback``:
+
+    - ``'SELECTED'``: the selected objects;
+    - ``'ACTIVE_FIRST'``: the active object (if selected), then the other
+      selected ones by name (Blender keeps no selection order);
+    - ``'BY_NAME'``: the selected objects by name;
+    - ``'ACTIVE'``: the active object, if any.
+
+    ``types`` keeps only objects of those types from the context (named
+    objects are checked by the operator, which can say what is wrong with
+    them); ``count`` requires exactly that many different objects.
+    """
+    if isinstance(names, str):
+        objects = objects_named(names) if names.strip() else None
+    else:
+        names = [name for name in names if name]
+        missing = [name for name in names if name not in bpy.data.objects]
+        if missing:
+            raise OperatorInputError(f"No object named {', '.join(repr(n) for n in missing)}")
+        objects = [bpy.data.objects[name] for name in names] or None
+    if objects is None:
+        objects = _from_context(context, fallback, types)
+    if count is not None:
+        if len(objects) != count:
+            raise OperatorInputError(f"{what} needs exactly {count} objects (named or selected), got {len(objects)}")
+        if len({ob.name for ob in objects}) != count:
+            raise OperatorInputError(f"{what} needs {count} different objects")
+    return objects
+
+
+def _from_context(context, fallback, types):
+    active = context.active_object
+    if fallback == 'ACTIVE':
+        candidates = [active] if active is not None else []
+    elif fallback == 'SELECTED':
+        candidates = list(context.selected_objects)
+    elif fallback == 'BY_NAME':
+        candidates = sorted(context.selected_objects, key=lambda ob: ob.name)
+    elif fallback == 'ACTIVE_FIRST':
+        others = sorted((ob for ob in context.selected_objects if ob != active), key=lambda ob: ob.name)
+        candidates = ([active] if active is not None and active.select_get() else []) + others
+    else:
+        raise ValueError(f"unknown fallback {fallback}")
+    return [ob for ob in candidates if types is None or ob.type in types]
+
+
+def resolve_object(context, name, what="This operator"):
+    """The object called ``name``, else the active object (None when there is none)."""
+    objects = resolve_objects(context, [name], fallback='ACTIVE', what=what)
+    return objects[0] if objects else None
+
+
+def core_name(identifier):
+    """The core's name for an enum identifier: Blender's are UPPER_CASE, the core's lower_case."""
+    return identifier.lower()
+
+
+def blender_name(name):
+    """The enum identifier of a core name (the inverse of :func:`core_name`)."""
+    return name.upper()
 
 
 def poll_object_mode(cls, context):
@@ -139,26 +203,6 @@ def poll_object_mode(cls, context):
         cls.poll_message_set("Switch to Object Mode first")
         return False
     return True
-
-
-def named_or_selected_objects(context, names, count, what):
-    """``count`` objects: those named in ``names`` (empty strings skipped),
-    else the active object followed by the other selected ones."""
-    names = [name for name in names if name]
-    if names:
-        missing = [name for name in names if name not in bpy.data.objects]
-        if missing:
-            raise OperatorInputError(f"No object named {', '.join(repr(n) for n in missing)}")
-        objects = [bpy.data.objects[name] for name in names]
-    else:
-        active = context.active_object
-        selected = [ob for ob in context.selected_objects if ob != active]
-        objects = ([active] if active is not None and active.select_get() else []) + selected
-    if len(objects) != count:
-        raise OperatorInputError(f"{what} needs exactly {count} objects (named or selected), got {len(objects)}")
-    if len({ob.name for ob in objects}) != count:
-        raise OperatorInputError(f"{what} needs {count} different objects")
-    return objects
 
 
 #: The largest single-precision float: Blender stores float properties, locations and keys in float32.

@@ -3,6 +3,7 @@
 
 import bpy
 
+from ..operators import _results
 from ..operators.camera import video
 from ._common import SidebarTab, draw_tool
 
@@ -44,20 +45,20 @@ class ANIMTOOLS_PT_view3d_camera(SidebarTab, bpy.types.Panel):
         threshold.active = scene.animtools_calibration_use_ransac
         threshold.prop(scene, "animtools_calibration_ransac_threshold", text="px")
         properties = draw_tool(layout, context, "animtools.calibrate_camera", "B.11")
-        properties.csv_path = scene.animtools_calibration_csv
+        properties.filepath = scene.animtools_calibration_csv
         properties.camera = scene.animtools_calibration_camera
         properties.use_ransac = scene.animtools_calibration_use_ransac
         properties.ransac_threshold = scene.animtools_calibration_ransac_threshold
         camera = scene.camera
-        if camera is not None and "animtools_reprojection_rms" in camera:
+        figures = _results.stored(camera, _results.CALIBRATION) if camera is not None else {}
+        if "reprojection_rms" in figures:
             column = layout.column(align=True)
-            column.label(text=f"{camera.name}: error {camera['animtools_reprojection_rms']:.3g} px RMS")
-            if "animtools_focal_std" in camera:
-                column.label(text=f"Focal length \u00b1 {camera['animtools_focal_std']:.2g} px (1 sigma)")
-            if camera.get("animtools_inliers", 0) < camera.get("animtools_points", 0):
-                column.label(text=f"{camera['animtools_inliers']} of {camera['animtools_points']} points "
-                                  "inliers", icon='INFO')
-            if camera.get("animtools_calibration_warning"):
+            column.label(text=f"{camera.name}: error {figures['reprojection_rms']:.3g} px RMS")
+            if "focal_std" in figures:
+                column.label(text=f"Focal length \u00b1 {figures['focal_std']:.2g} px (1 sigma)")
+            if figures.get("inliers", 0) < figures.get("points", 0):
+                column.label(text=f"{figures['inliers']} of {figures['points']} points inliers", icon='INFO')
+            if figures.get("calibration_warning"):
                 column.label(text="Poorly determined camera (see the Info log)", icon='ERROR')
 
         layout.separator()

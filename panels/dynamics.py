@@ -3,6 +3,7 @@
 
 import bpy
 
+from ..operators import _results
 from ..operators.dynamics import mass_properties
 from ._common import SidebarTab, draw_tool
 
@@ -43,14 +44,13 @@ class ANIMTOOLS_PT_view3d_physics(SidebarTab, bpy.types.Panel):
         layout.separator()
         draw_tool(layout, context, "animtools.bake_dynamics", "B.8")
         scene = context.scene
-        drift = scene.get("animtools_energy_drift")
-        if drift is None:
+        baked = _results.stored(scene, _results.DYNAMICS)
+        if "energy_drift" not in baked:
             layout.label(text="Energy drift: not baked yet")
         else:
-            method = scene.get("animtools_dynamics_method", "")
-            layout.label(text=f"Energy drift: {100.0 * float(drift):+.4g} %", icon='FORCE_HARMONIC')
-            if method:
-                layout.label(text=f"{method}, step {float(scene.get('animtools_dynamics_step', 0.0)):.3g} s")
+            layout.label(text=f"Energy drift: {100.0 * float(baked['energy_drift']):+.4g} %", icon='FORCE_HARMONIC')
+            if baked.get("dynamics_method"):
+                layout.label(text=f"{baked['dynamics_method']}, step {float(baked.get('dynamics_step', 0.0)):.3g} s")
 
 
 classes = (ANIMTOOLS_PT_view3d_physics,)

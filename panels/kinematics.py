@@ -4,7 +4,7 @@
 import bpy
 
 from ..animtools.kinematics import PRESETS
-from ..operators import _names
+from ..operators import _common, _names
 from ..operators.kinematics import dh_data, dh_rig
 from ._common import SidebarTab, draw_tool
 
@@ -13,7 +13,7 @@ class ANIMTOOLS_UL_dh_joints(bpy.types.UIList):
     """One row per DH joint: name, type and its four parameters."""
 
     def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
-        type_icon = 'DRIVER_ROTATIONAL_DIFFERENCE' if item.joint_type == 'revolute' else 'EMPTY_SINGLE_ARROW'
+        type_icon = 'DRIVER_ROTATIONAL_DIFFERENCE' if item.joint_type == 'REVOLUTE' else 'EMPTY_SINGLE_ARROW'
         if self.layout_type in {'DEFAULT', 'COMPACT'}:
             row = layout.row(align=True)
             name = row.row(align=True)
@@ -33,7 +33,7 @@ class ANIMTOOLS_MT_dh_new_armature(bpy.types.Menu):
 
     def draw(self, context):
         for key, chain in PRESETS.items():
-            self.layout.operator("animtools.dh_build_armature", text=chain.name).source = key
+            self.layout.operator("animtools.dh_build_armature", text=chain.name).source = _common.blender_name(key)
         self.layout.separator()
         self.layout.operator("animtools.dh_import", text="From File...")
 
@@ -46,7 +46,7 @@ class ANIMTOOLS_MT_dh_presets(bpy.types.Menu):
 
     def draw(self, context):
         for key, chain in PRESETS.items():
-            self.layout.operator("animtools.dh_load_preset", text=chain.name).preset = key
+            self.layout.operator("animtools.dh_load_preset", text=chain.name).preset = _common.blender_name(key)
 
 
 def _draw_active_joint(layout, row):
@@ -65,7 +65,7 @@ def _draw_active_joint(layout, row):
     limits.prop(row, "use_limits")
     sub = limits.row(align=True)
     sub.active = row.use_limits
-    fields = ("min_angle", "max_angle") if row.joint_type == 'revolute' else ("min_distance", "max_distance")
+    fields = ("min_angle", "max_angle") if row.joint_type == 'REVOLUTE' else ("min_distance", "max_distance")
     for field in fields:
         sub.prop(row, field)
 

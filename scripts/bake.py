@@ -78,20 +78,22 @@ def bake_slerp(options):
     for name in (options.object, options.target):
         if name not in bpy.data.objects:
             raise BakeError(f"no object named {name!r} in {bpy.data.filepath or 'the scene'}")
-    run_operator(bpy.ops.animtools.bake_slerp, source=options.object, target=options.target,
+    run_operator(bpy.ops.animtools.bake_slerp, object=options.object, target=options.target,
                  frame_start=options.start, frame_end=options.end, shortest_path=not options.long_way)
     return f"keyed rotation of {options.object!r} over frames {options.start}-{options.end}"
 
 
 def bake_path(options):
     names = parse_names(options.points)
-    for name in names + [options.animate]:
+    for name in names + [options.object]:
         if name not in bpy.data.objects:
             raise BakeError(f"no object named {name!r} in {bpy.data.filepath or 'the scene'}")
-    run_operator(bpy.ops.animtools.spline_path, objects=_operators._common.format_names(names), kind=options.kind, closed=options.closed,
-                 animate=options.animate, frame_start=options.start, frame_end=options.end,
-                 timing=options.timing, ease_in=options.ease_in, ease_out=options.ease_out, follow=options.follow)
-    return f"keyed {options.animate!r} along a {options.kind} path over frames {options.start}-{options.end}"
+    # Command-line choices are lower-case words; operator enum identifiers are their UPPER_CASE.
+    run_operator(bpy.ops.animtools.spline_path, objects=_operators._common.format_names(names),
+                 kind=options.kind.upper(), closed=options.closed, object=options.object,
+                 frame_start=options.start, frame_end=options.end, timing=options.timing.upper(),
+                 ease_in=options.ease_in, ease_out=options.ease_out, follow=options.follow)
+    return f"keyed {options.object!r} along a {options.kind} path over frames {options.start}-{options.end}"
 
 
 NOISE_OPTIONS = ("amplitude", "frequency", "octaves", "mode", "seed", "speed", "loop_period", "frame_start",
@@ -223,7 +225,7 @@ def parsers():
 
     path = commands.add_parser("path", help="key an object along a spline through other objects")
     path.add_argument("--points", required=True, help="comma-separated object names, in path order")
-    path.add_argument("--animate", required=True, help="object to move along the path")
+    path.add_argument("--object", required=True, help="object to move along the path")
     path.add_argument("--kind", default="catmull_rom",
                       choices=["catmull_rom", "centripetal", "chordal", "tcb", "bisector", "relative_length",
                                "blended_parabolas", "b_spline"])

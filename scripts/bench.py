@@ -635,7 +635,7 @@ def bench_inverse_kinematics_blender(scale):
     chain, targets = puma_targets(max(int(100 * scale), 2))
     extension_module("operators")
     bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
-    bpy.ops.animtools.dh_build_armature(source="puma560")
+    bpy.ops.animtools.dh_build_armature(source='PUMA560')
     armature = bpy.context.active_object
     dh = armature.animtools_dh
     goal = bpy.data.objects.new("IK goal", None)

@@ -108,7 +108,7 @@ def showcase_closest_points(scene):
     second.location = (-3.0, 1.5, 2.5)
     second.rotation_euler = (math.radians(90), 0.0, math.radians(60))
     bpy.context.view_layer.update()
-    bpy.ops.animtools.closest_points(first=first.name, second=second.name, axis='Z')
+    bpy.ops.animtools.closest_points(object=first.name, target=second.name, axis='Z')
     segment = bpy.data.objects[f"Closest {first.name} {second.name}"]
 
     grey = material("Axis", (0.15, 0.2, 0.3))
@@ -136,7 +136,7 @@ def showcase_slerp(scene):
     target = link(bpy.data.objects.new("Slerp Target", None), group)
     target.rotation_euler = (math.radians(60), math.radians(-30), math.radians(150))
     bpy.context.view_layer.update()
-    bpy.ops.animtools.bake_slerp(source=head.name, target=target.name, frame_start=1, frame_end=48)
+    bpy.ops.animtools.bake_slerp(object=head.name, target=target.name, frame_start=1, frame_end=48)
 
     ghost_material = material("Ghost", (0.75, 0.85, 1.0))
     for index, frame in enumerate((1, 12, 24, 36, 48)):
@@ -196,8 +196,8 @@ def showcase_spline_path(scene):
     rider.name = "Path rider"
     rider.rotation_euler = (0.0, 0.0, 0.0)
     bpy.context.view_layer.update()
-    bpy.ops.animtools.spline_path(objects=",".join(stop.name for stop in stops), kind='centripetal',
-                                  animate=rider.name, frame_start=1, frame_end=40, follow=True)
+    bpy.ops.animtools.spline_path(objects=",".join(stop.name for stop in stops), kind='CENTRIPETAL',
+                                  object=rider.name, frame_start=1, frame_end=40, follow=True)
     path = next(ob for ob in bpy.data.objects if ob.name.startswith("Path Centripetal"))
     for owner in list(path.users_collection):
         owner.objects.unlink(path)
@@ -246,7 +246,7 @@ def showcase_kinematics(scene):
     """B.4 + B.1.2: a Puma 560 rigged from its DH table, posed by IK onto a target."""
     group = bpy.data.collections.new("Kinematics")
     scene.collection.children.link(group)
-    bpy.ops.animtools.dh_build_armature(source="puma560")
+    bpy.ops.animtools.dh_build_armature(source='PUMA560')
     arm = bpy.context.active_object
     for collection in list(arm.users_collection):
         collection.objects.unlink(arm)

@@ -11,7 +11,7 @@ import bpy
 import numpy as np
 
 from ...animtools import bounds
-from .. import _common, _names, compat
+from .. import _common, _mesh, _names, _results, compat
 
 COLLECTION = "AnimTools Bounds"
 COLLIDER_PREFIXES = ("UCX_", "UBX_", "USP_")
@@ -23,49 +23,12 @@ KDOP_ITEMS = [(str(k), f"{k}-DOP", f"The standard {k} planes") for k in (6, 14, 
 
 
 def _source_objects(context, names):
-    objects = _common.objects_named_or_selected(names, context)
+    objects = _common.resolve_objects(context, names)
     meshes = [ob for ob in objects if ob.type == 'MESH']
     if not meshes:
         raise _common.OperatorInputError("Select (or name) at least one mesh object")
     skipped = [ob.name for ob in objects if ob.type != 'MESH']
     return meshes, skipped
-
-
-def world_vertices(context, ob, use_modifiers):
-    """World-space vertex positions (n, 3) of a mesh object, read in bulk."""
-    if use_modifiers:
-        evaluated = ob.evaluated_get(context.evaluated_depsgraph_get())
-        mesh = evaluated.to_mesh()
-        try:
-            local = _vertex_array(mesh)
-        finally:
-            evaluated.to_mesh_clear()
-    else:
-        local = _vertex_array(ob.data)
-    return _common.transform_points(ob, local)
-
-
-def _vertex_array(mesh):
-    coordinates = np.empty(len(mesh.vertices) * 3, dtype=np.float64)
-    mesh.vertices.foreach_get("co", coordinates)
-    return coordinates.reshape(-1, 3)
-
-
-def mesh_from_polygons(name, vertices, faces):
-    """A new mesh with ``vertices`` (n, 3) and polygon ``faces`` (index arrays), built in bulk."""
-    mesh = bpy.data.meshes.new(name)
-    mesh.vertices.add(len(vertices))
-    mesh.vertices.foreach_set("co", np.ascontiguousarray(vertices, dtype=np.float32).reshape(-1))
-    sizes = np.array([len(face) for face in faces], dtype=np.int32)
-    if len(faces):
-        mesh.loops.add(int(sizes.sum()))
-        mesh.loops.foreach_set("vertex_index", np.concatenate(faces).astype(np.int32))
-        mesh.polygons.add(len(faces))
-        mesh.polygons.foreach_set("loop_start", np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int32))
-        mesh.polygons.foreach_set("loop_total", sizes)
-    mesh.update(calc_edges=True)
-    mesh.validate()
-    return mesh
 
 
 #: The largest float32: Blender stores locations, scales and vertices in single precision.
@@ -132,7 +95,7 @@ class BoundsOperator:
         results = []
         with _common.Progress(context, ticks * len(groups)) as progress:
             for step, (name, members) in enumerate(groups):
-                points = np.concatenate([world_vertices(context, ob, self.use_modifiers) for ob in members])
+                points = np.concatenate([_mesh.world_positions(context, ob, self.use_modifiers) for ob in members])
                 if len(points) == 0:
                     raise _common.OperatorInputError(f"{name!r} has no vertices")
                 self.check_size(name, points)
@@ -151,9 +114,8 @@ class BoundsOperator:
         created = []
         for name, members, result in results:
             ob = self.build(_output_name(self.prefix, name), result, collection)
-            for key, value in self.figures(result).items():
-                ob[key] = value
-            ob["animtools_source"] = ", ".join(member.name for member in members)
+            _results.store(ob, _results.BOUNDING_VOLUME,
+                           {**self.figures(result), "source": ", ".join(member.name for member in members)})
             if self.parent and len(members) == 1:
                 ob.parent = members[0]
                 ob.matrix_parent_inverse = members[0].matrix_world.inverted()
@@ -171,7 +133,7 @@ class BoundsOperator:
         """Refuse a result the scene cannot hold (raise OperatorInputError); nothing is created yet."""
 
     def link_mesh(self, name, vertices, faces, collection):
-        ob = bpy.data.objects.new(name, mesh_from_polygons(name, vertices, faces))
+        ob = bpy.data.objects.new(name, _mesh.new_mesh(name, vertices, faces))
         ob.display_type = 'WIRE'
         collection.objects.link(ob)
         return ob
@@ -258,7 +220,7 @@ class ANIMTOOLS_OT_bounding_sphere(BoundsOperator, bpy.types.Operator):
         collection.objects.link(empty)
         if self.add_mesh:
             vertices, faces = _unit_shell()
-            mesh = mesh_from_polygons(f"{name} mesh", vertices, faces)
+            mesh = _mesh.new_mesh(f"{name} mesh", vertices, faces)
             shell_object = bpy.data.objects.new(f"{name} mesh", mesh)
             shell_object.display_type = 'WIRE'
             # A child of the Empty: its scale makes the unit shell enclose the sphere.

@@ -18,7 +18,7 @@ import numpy as np
 from mathutils import Matrix
 
 from ...animtools import camera
-from .. import _common, _names, compat
+from .. import _common, _names, _results, compat
 
 DEFAULT_CAMERA = "Calibrated Camera"
 
@@ -198,7 +198,7 @@ class ANIMTOOLS_OT_calibrate_camera(bpy.types.Operator):
 
     camera: bpy.props.StringProperty(
         name="Camera", description=f"Camera object to update or create (empty: a new \"{DEFAULT_CAMERA}\")")
-    csv_path: compat.file_path_property(
+    filepath: compat.file_path_property(
         name="CSV File",
         description="Rows object_name,pixel_x,pixel_y (header optional); empty: the scene's calibration list")
     sensor_width: bpy.props.FloatProperty(name="Sensor Width", default=36.0, soft_min=1.0, soft_max=100.0,
@@ -230,7 +230,7 @@ class ANIMTOOLS_OT_calibrate_camera(bpy.types.Operator):
         if not sensor_width >= CAMERA_SENSOR_MIN:
             raise _common.OperatorInputError(f"Sensor width must be at least {CAMERA_SENSOR_MIN:g} mm"
                                              f" (Blender's cameras hold no less), got {self.sensor_width:g}")
-        objects, points, pixels = correspondences(scene, self.csv_path)
+        objects, points, pixels = correspondences(scene, self.filepath)
         width, height = scene.render.resolution_x, scene.render.resolution_y
         threshold = _common.as_given(self.ransac_threshold) if self.use_ransac else None
         result = camera.calibrate(points, pixels, width, height, refine=self.refine,
@@ -251,12 +251,10 @@ class ANIMTOOLS_OT_calibrate_camera(bpy.types.Operator):
         camera_ob.matrix_world = Matrix(settings["matrix_world"])
         largest = float(np.max(result.errors[result.inliers]))
         std = result.std
-        camera_ob["animtools_reprojection_rms"] = float(result.rms)
-        camera_ob["animtools_reprojection_max"] = largest
-        camera_ob["animtools_focal_std"] = float(max(std["fx"], std["fy"]))
-        camera_ob["animtools_inliers"] = result.inlier_count
-        camera_ob["animtools_points"] = len(objects)
-        camera_ob["animtools_calibration_warning"] = "; ".join(result.warnings)
+        _results.store(camera_ob, _results.CALIBRATION, {
+            "reprojection_rms": float(result.rms), "reprojection_max": largest,
+            "focal_std": float(max(std["fx"], std["fy"])), "inliers": result.inlier_count, "points": len(objects),
+            "calibration_warning": "; ".join(result.warnings)})
         if self.set_active:
             scene.camera = camera_ob
         used = (f"{result.inlier_count} of {len(objects)} points ({len(objects) - result.inlier_count} "

@@ -6,17 +6,17 @@ import bpy
 import numpy as np
 
 from ...animtools import curves
-from .. import _common, _keyframes, compat
+from .. import _common, _keyframes, _properties, compat
 
 KIND_ITEMS = [
-    ('catmull_rom', "Catmull-Rom", "Uniform Catmull-Rom (Eqs. B.75, B.76)"),
-    ('centripetal', "Centripetal Catmull-Rom", "Knots spaced by the square root of chord length"),
-    ('chordal', "Chordal Catmull-Rom", "Knots spaced by chord length"),
-    ('tcb', "Kochanek-Bartels", "Tension, continuity and bias at every point (Eq. B.88)"),
-    ('bisector', "Bisector Tangents", "Tangents perpendicular to the angle bisector (Fig. B.40)"),
-    ('relative_length', "Relative Lengths", "Tangents scaled by neighbouring segment lengths (Eqs. B.78, B.79)"),
-    ('blended_parabolas', "Blended Parabolas", "Overlapping parabolas blended linearly (B.5.8)"),
-    ('b_spline', "B-Spline", "Uniform cubic B-spline: approximates the points (Eq. B.89)"),
+    ('CATMULL_ROM', "Catmull-Rom", "Uniform Catmull-Rom (Eqs. B.75, B.76)"),
+    ('CENTRIPETAL', "Centripetal Catmull-Rom", "Knots spaced by the square root of chord length"),
+    ('CHORDAL', "Chordal Catmull-Rom", "Knots spaced by chord length"),
+    ('TCB', "Kochanek-Bartels", "Tension, continuity and bias at every point (Eq. B.88)"),
+    ('BISECTOR', "Bisector Tangents", "Tangents perpendicular to the angle bisector (Fig. B.40)"),
+    ('RELATIVE_LENGTH', "Relative Lengths", "Tangents scaled by neighbouring segment lengths (Eqs. B.78, B.79)"),
+    ('BLENDED_PARABOLAS', "Blended Parabolas", "Overlapping parabolas blended linearly (B.5.8)"),
+    ('B_SPLINE', "B-Spline", "Uniform cubic B-spline: approximates the points (Eq. B.89)"),
 ]
 SOURCE_ITEMS = [
     ('OBJECTS', "Objects", "The origins of the named objects, in the order named, or of the selected ones"),
@@ -25,21 +25,14 @@ SOURCE_ITEMS = [
      " (Edit Mode's selection history; vertices without one follow by index)"),
 ]
 TIMING_ITEMS = [
-    ('constant', "Constant Speed", "Equal distance along the path every frame"),
-    ('parabolic', "Ease In and Out", "Constant acceleration, cruise, constant deceleration"),
-    ('sine', "Sine Ease", "Sinusoidal ease in and out"),
+    ('CONSTANT', "Constant Speed", "Equal distance along the path every frame"),
+    ('PARABOLIC', "Ease In and Out", "Constant acceleration, cruise, constant deceleration"),
+    ('SINE', "Sine Ease", "Sinusoidal ease in and out"),
 ]
 
 
 def _object_points(context, names):
-    if names.strip():
-        objects = _common.objects_named(names)
-    else:
-        # Blender keeps no selection order for objects: the active object
-        # leads, the others follow by name.
-        active = context.active_object
-        others = sorted((ob for ob in context.selected_objects if ob != active), key=lambda ob: ob.name)
-        objects = ([active] if active is not None and active.select_get() else []) + others
+    objects = _common.resolve_objects(context, names, fallback='ACTIVE_FIRST')
     return np.array([ob.matrix_world.translation for ob in objects], dtype=np.float64).reshape(-1, 3)
 
 
@@ -105,29 +98,26 @@ def write_bezier_curve(name, spline, closed, collection):
     return ob
 
 
-class ANIMTOOLS_OT_spline_path(bpy.types.Operator):
+class ANIMTOOLS_OT_spline_path(_properties.TCBProperties, _properties.frame_range(100), bpy.types.Operator):
     """Create a curve through points that is exactly the chosen spline, optionally animating an object along it"""
 
     bl_idname = "animtools.spline_path"
     bl_label = "Spline Path"
     bl_options = {'REGISTER', 'UNDO'}
 
-    kind: bpy.props.EnumProperty(name="Spline", items=KIND_ITEMS, default='catmull_rom')
+    kind: bpy.props.EnumProperty(name="Spline", items=KIND_ITEMS, default='CATMULL_ROM')
     source: bpy.props.EnumProperty(name="Points", items=SOURCE_ITEMS, default='OBJECTS')
     objects: bpy.props.StringProperty(
         name="Objects", description='Comma-separated object names in path order, "in quotes" where a name has a'
                                     " comma or edge spaces (empty: selection)")
-    closed: bpy.props.BoolProperty(name="Closed", default=False)
-    tension: bpy.props.FloatProperty(name="Tension", default=0.0, soft_min=-1.0, soft_max=1.0)
-    continuity: bpy.props.FloatProperty(name="Continuity", default=0.0, soft_min=-1.0, soft_max=1.0)
-    bias: bpy.props.FloatProperty(name="Bias", default=0.0, soft_min=-1.0, soft_max=1.0)
-    animate: bpy.props.StringProperty(name="Animate", description="Object to move along the path (empty: none)")
-    frame_start: bpy.props.IntProperty(name="Start", default=1)
-    frame_end: bpy.props.IntProperty(name="End", default=100)
-    timing: bpy.props.EnumProperty(name="Timing", items=TIMING_ITEMS, default='constant')
+    closed: bpy.props.BoolProperty(name="Closed", default=False, description="Join the last point back to the first")
+    object: bpy.props.StringProperty(name="Object", description="Object to move along the path (empty: none)")
+    timing: bpy.props.EnumProperty(name="Timing", items=TIMING_ITEMS, default='CONSTANT')
     # Soft limits: the core refuses an ease outside [0, 1] by name instead of a silent clamp.
-    ease_in: bpy.props.FloatProperty(name="Ease In", default=0.2, soft_min=0.0, soft_max=1.0)
-    ease_out: bpy.props.FloatProperty(name="Ease Out", default=0.2, soft_min=0.0, soft_max=1.0)
+    ease_in: bpy.props.FloatProperty(name="Ease In", default=0.2, soft_min=0.0, soft_max=1.0,
+                                     description="Share of the time spent speeding up (Ease In and Out timing)")
+    ease_out: bpy.props.FloatProperty(name="Ease Out", default=0.2, soft_min=0.0, soft_max=1.0,
+                                      description="Share of the time spent slowing down (Ease In and Out timing)")
     follow: bpy.props.BoolProperty(name="Follow Tangent", default=False,
                                    description="Also key rotation: +Y along the path, +Z up")
 
@@ -150,23 +140,25 @@ class ANIMTOOLS_OT_spline_path(bpy.types.Operator):
             points = _curve_points(context)
         else:
             points = _vertex_points(context)
-        needed = 4 if self.kind == 'b_spline' else (3 if self.kind == 'blended_parabolas' else 2)
+        kind = _common.core_name(self.kind)
+        needed = 4 if kind == 'b_spline' else (3 if kind == 'blended_parabolas' else 2)
         if len(points) < needed:
-            raise _common.OperatorInputError(f"{self.kind.replace('_', ' ')} needs at least {needed} points, got {len(points)}")
-        spline = curves.path_spline(points, self.kind, self.closed, self.tension, self.continuity, self.bias)
+            raise _common.OperatorInputError(f"{kind.replace('_', ' ')} needs at least {needed} points, got {len(points)}")
+        spline = curves.path_spline(points, kind, self.closed, self.tension, self.continuity, self.bias)
 
         mover = None
-        if self.animate:
-            mover = bpy.data.objects.get(self.animate)
+        if self.object:
+            mover = bpy.data.objects.get(self.object)
             if mover is None:
-                raise _common.OperatorInputError(f"No object named {self.animate!r} to animate")
+                raise _common.OperatorInputError(f"No object named {self.object!r} to animate")
             _common.check_editable(mover)
             if mover.parent is not None:
                 # Keys are in the parent's space; a parented mover would be offset.
                 raise _common.OperatorInputError(f"{mover.name!r} has a parent; clear it to animate in world space")
             frames = _common.frame_range(self.frame_start, self.frame_end)
-            ease = (self.ease_in, self.ease_out) if self.timing == 'parabolic' else (0.0, 0.0)
-            positions, tangents = curves.travel(spline, len(frames), self.timing, *ease)
+            timing = _common.core_name(self.timing)
+            ease = (self.ease_in, self.ease_out) if timing == 'parabolic' else (0.0, 0.0)
+            positions, tangents = curves.travel(spline, len(frames), timing, *ease)
             rotations = curves.follow_rotations(tangents) if self.follow else None
 
         if editing:

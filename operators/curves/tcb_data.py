@@ -18,42 +18,25 @@ slots at all, and renaming a slot changes its identifier.  See
 
 import bpy
 
-from .. import compat
+from .. import _properties, compat
 
 RULE_ITEMS = [
-    ('time_adjusted', "Time Adjusted", "Keep speed continuous in time on unevenly spaced keys"),
-    ('unadjusted', "Unadjusted", "The book's tangents per segment, as if keys were evenly spaced"),
+    ('TIME_ADJUSTED', "Time Adjusted", "Keep speed continuous in time on unevenly spaced keys"),
+    ('UNADJUSTED', "Unadjusted", "The book's tangents per segment, as if keys were evenly spaced"),
 ]
 END_ITEMS = [
-    ('natural', "Natural", "Zero second derivative at the first and last key"),
-    ('auto', "Automatic (B.77)", "The book's automatic end tangent (Eq. B.77)"),
-    ('parabolic', "Parabolic", "The slope of the parabola through the first (last) three keys"),
+    ('NATURAL', "Natural", "Zero second derivative at the first and last key"),
+    ('AUTO', "Automatic (B.77)", "The book's automatic end tangent (Eq. B.77)"),
+    ('PARABOLIC', "Parabolic", "The slope of the parabola through the first (last) three keys"),
 ]
 
 
-#: The range of each stored key value; the core rejects values outside it.
-LIMITS = {"tension": (-1.0, 1.0), "continuity": (-1.0, 1.0), "bias": (-1.0, 1.0),
-          "ease_to": (0.0, 1.0), "ease_from": (0.0, 1.0)}
-
-
-def _parameter(name, description):
-    # Soft limits only: an out-of-range value from a script is refused when
-    # the curve is solved, naming the key, instead of clamped silently.  No
-    # update callback: the depsgraph handler notices the edit through the
-    # record's signature (and Python update callbacks on Action properties
-    # crash the 4.2 bpy module at exit).
-    low, high = LIMITS[name.lower().replace(" ", "_")]
-    return bpy.props.FloatProperty(name=name, description=description, default=0.0, soft_min=low, soft_max=high)
-
-
-class ANIMTOOLS_PG_tcb_key(bpy.types.PropertyGroup):
+class ANIMTOOLS_PG_tcb_key(_properties.TCBProperties, _properties.EaseProperties, bpy.types.PropertyGroup):
+    # No update callbacks on the parameters: the depsgraph handler notices an
+    # edit through the record's signature (and Python update callbacks on
+    # Action properties crash the 4.2 bpy module at exit).
     frame: bpy.props.FloatProperty(name="Frame", description="Frame of the key as last solved")
     index: bpy.props.IntProperty(name="Index", description="Position among the curve's own keys as last solved")
-    tension: _parameter("Tension", "Tightness at the key: 1 flattens it, -1 overshoots (Eq. B.85)")
-    continuity: _parameter("Continuity", "0 is smooth; other values make a corner (Eq. B.86)")
-    bias: _parameter("Bias", "Lean of the tangent to the previous (-1) or next (+1) key (Eq. B.87)")
-    ease_to: _parameter("Ease To", "Slow down into this key (0: none, 1: the whole segment)")
-    ease_from: _parameter("Ease From", "Speed up out of this key (0: none, 1: the whole segment)")
 
 
 class ANIMTOOLS_PG_frame(bpy.types.PropertyGroup):
@@ -65,8 +48,8 @@ class ANIMTOOLS_PG_tcb_curve(bpy.types.PropertyGroup):
                                    "('' if saved before 4.4); tells apart one channel's curves in several slots")
     data_path: bpy.props.StringProperty(name="Data Path")
     array_index: bpy.props.IntProperty(name="Index")
-    rule: bpy.props.EnumProperty(name="Rule", items=RULE_ITEMS, default='time_adjusted')
-    end: bpy.props.EnumProperty(name="Ends", items=END_ITEMS, default='natural')
+    rule: bpy.props.EnumProperty(name="Rule", items=RULE_ITEMS, default='TIME_ADJUSTED')
+    end: bpy.props.EnumProperty(name="Ends", items=END_ITEMS, default='NATURAL')
     tolerance: bpy.props.FloatProperty(name="Ease Tolerance", default=1e-3, soft_min=1e-7,
                                        description="Largest distance between the keys Blender plays and the exact eased curve")
     keys: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_tcb_key)

@@ -5,7 +5,7 @@ import bpy
 import numpy as np
 
 from ...animtools.errors import AnimToolsError
-from .. import _common, compat
+from .. import _common, _properties, compat
 from . import tcb_data, tcb_solve
 
 SCOPE_ITEMS = [
@@ -18,12 +18,7 @@ SCOPE_ITEMS = [
 
 def _target_curves(context, object_name):
     """(id, slot identifier, fcurves, in_graph_editor) the operator works on."""
-    if object_name:
-        ob = bpy.data.objects.get(object_name)
-        if ob is None:
-            raise _common.OperatorInputError(f"No object named {object_name!r}")
-    else:
-        ob = context.active_object
+    ob = _common.resolve_object(context, object_name)
     in_graph_editor = context.space_data is not None and context.space_data.type == 'GRAPH_EDITOR'
     if in_graph_editor and not object_name:
         curves = list(getattr(context, "selected_editable_fcurves", None) or [])
@@ -36,26 +31,16 @@ def _target_curves(context, object_name):
     return curves, in_graph_editor
 
 
-class ANIMTOOLS_OT_tcb_interpolate(bpy.types.Operator):
+class ANIMTOOLS_OT_tcb_interpolate(_properties.TCBProperties, _properties.EaseProperties, bpy.types.Operator):
     """Interpolate keys with Kochanek-Bartels tension, continuity and bias, written as exact Bezier keys"""
 
     bl_idname = "animtools.tcb_interpolate"
     bl_label = "TCB Interpolate"
     bl_options = {'REGISTER', 'UNDO'}
 
-    tension: bpy.props.FloatProperty(name="Tension", default=0.0, soft_min=-1.0, soft_max=1.0,
-                                     description="1 flattens the key, -1 overshoots (Eq. B.85)")
-    continuity: bpy.props.FloatProperty(name="Continuity", default=0.0, soft_min=-1.0, soft_max=1.0,
-                                        description="0 is smooth; other values make a corner (Eq. B.86)")
-    bias: bpy.props.FloatProperty(name="Bias", default=0.0, soft_min=-1.0, soft_max=1.0,
-                                  description="Lean towards the previous (-1) or next (+1) key (Eq. B.87)")
-    ease_to: bpy.props.FloatProperty(name="Ease To", default=0.0, soft_min=0.0, soft_max=1.0,
-                                     description="Slow down into the keys")
-    ease_from: bpy.props.FloatProperty(name="Ease From", default=0.0, soft_min=0.0, soft_max=1.0,
-                                       description="Speed up out of the keys")
     scope: bpy.props.EnumProperty(name="Keys", items=SCOPE_ITEMS, default='AUTO')
-    rule: bpy.props.EnumProperty(name="Rule", items=tcb_data.RULE_ITEMS, default='time_adjusted')
-    end: bpy.props.EnumProperty(name="Ends", items=tcb_data.END_ITEMS, default='natural')
+    rule: bpy.props.EnumProperty(name="Rule", items=tcb_data.RULE_ITEMS, default='TIME_ADJUSTED')
+    end: bpy.props.EnumProperty(name="Ends", items=tcb_data.END_ITEMS, default='NATURAL')
     tolerance: bpy.props.FloatProperty(name="Ease Tolerance", default=1e-3, soft_min=1e-7, precision=6,
                                        description="Largest distance allowed between the written keys and the exact eased curve")
     object: bpy.props.StringProperty(name="Object", description="Object whose action to change (empty: active)")

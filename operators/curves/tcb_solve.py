@@ -15,6 +15,7 @@ import numpy as np
 
 from ...animtools import curves
 from ...animtools.errors import AnimToolsError
+from .. import _common, _properties
 from . import tcb_data
 
 
@@ -163,7 +164,7 @@ def _check_parameters(fcurve, frames, is_tcb, settings):
     The core refuses them too, but can only say which position; stored
     values set from a script reach here without any other check.
     """
-    for name, (low, high) in tcb_data.LIMITS.items():
+    for name, (low, high) in _properties.TCB_LIMITS.items():
         values = settings[name]
         outside = is_tcb & ~((values >= low) & (values <= high))
         if outside.any():
@@ -187,8 +188,8 @@ def plan(fcurve, record, parameters=None, rule=None, end=None, tolerance=None):
         raise AnimToolsError(f"{describe(fcurve)} has {len(frames)} key(s); TCB needs at least 2")
     if parameters is None:
         parameters = stored_parameters(record, frames)
-    rule = rule or (record.rule if record else 'time_adjusted')
-    end = end or (record.end if record else 'natural')
+    rule = rule or (record.rule if record else 'TIME_ADJUSTED')
+    end = end or (record.end if record else 'NATURAL')
     tolerance = tolerance or (record.tolerance if record else 1e-3)
     is_tcb = parameters.is_tcb
     settings = parameters.values
@@ -199,7 +200,8 @@ def plan(fcurve, record, parameters=None, rule=None, end=None, tolerance=None):
     ease_to = np.where(np.concatenate([[False], both[:-1]]), settings["ease_to"], 0.0)
     try:
         eased = curves.eased_kochanek_bartels(frames, values, settings["tension"], settings["continuity"],
-                                           settings["bias"], ease_to, ease_from, rule=rule, end=end)
+                                              settings["bias"], ease_to, ease_from,
+                                              rule=_common.core_name(rule), end=_common.core_name(end))
         fit = curves.fit_cubics(eased, tolerance)
     except AnimToolsError as error:
         raise AnimToolsError(f"{describe(fcurve)}: {error}") from None

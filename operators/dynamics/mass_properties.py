@@ -10,47 +10,16 @@ selected mesh has been measured.
 import bpy
 import numpy as np
 
-from ...animtools import dynamics, maths
+from ...animtools import dynamics
 from ...animtools.errors import AnimToolsError
-from .. import _common
-
-#: Custom properties written on each measured object.
-KEYS = ("animtools_volume", "animtools_mass", "animtools_density", "animtools_center_of_mass",
-        "animtools_inertia", "animtools_principal_moments")
-
-
-def _mesh_arrays(mesh):
-    coordinates = np.empty(len(mesh.vertices) * 3, dtype=np.float64)
-    mesh.vertices.foreach_get("co", coordinates)
-    mesh.calc_loop_triangles()
-    triangles = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int64)
-    mesh.loop_triangles.foreach_get("vertices", triangles)
-    return coordinates.reshape(-1, 3), triangles.reshape(-1, 3)
-
-
-def world_triangles(context, ob, use_modifiers):
-    """World-space vertices (V, 3) and triangles (T, 3) of a mesh object, wound outward."""
-    if use_modifiers:
-        evaluated = ob.evaluated_get(context.evaluated_depsgraph_get())
-        mesh = evaluated.to_mesh()
-        try:
-            local, triangles = _mesh_arrays(mesh)
-        finally:
-            evaluated.to_mesh_clear()
-    else:
-        local, triangles = _mesh_arrays(ob.data)
-    matrix = _common.world_matrix(ob)
-    if maths.determinant(matrix[:3, :3]) < 0:
-        # A mirroring transform turns the outward winding inward.
-        triangles = triangles[:, ::-1]
-    return _common.transform_points(ob, local), triangles
+from .. import _common, _mesh, _results
 
 
 def measured(ob):
     """The stored mass properties of ``ob`` as a dict, or None if it has not been measured."""
-    if "animtools_volume" not in ob:
+    if _results.read(ob, "density") is None:  # bounding volumes store a volume too, never a density
         return None
-    return {key.removeprefix("animtools_"): ob[key] for key in KEYS if key in ob}
+    return _results.stored(ob, _results.MASS_PROPERTIES)
 
 
 class ANIMTOOLS_OT_mass_properties(bpy.types.Operator):
@@ -70,7 +39,7 @@ class ANIMTOOLS_OT_mass_properties(bpy.types.Operator):
 
     @_common.reports_errors
     def execute(self, context):
-        objects = _common.objects_named_or_selected(self.objects, context)
+        objects = _common.resolve_objects(context, self.objects)
         meshes = [ob for ob in objects if ob.type == 'MESH']
         if not meshes:
             raise _common.OperatorInputError("Select (or name) at least one mesh object")
@@ -78,19 +47,18 @@ class ANIMTOOLS_OT_mass_properties(bpy.types.Operator):
         results = []
         for ob in meshes:
             _common.check_editable(ob)
-            vertices, triangles = world_triangles(context, ob, self.use_modifiers)
+            vertices, triangles = _mesh.world_triangles(context, ob, self.use_modifiers)
             try:
                 results.append((ob, dynamics.mesh_mass_properties(vertices, triangles, _common.as_given(self.density))))
             except AnimToolsError as error:
                 raise _common.OperatorInputError(f"{ob.name!r}: {error}") from None
 
         for ob, result in results:
-            ob["animtools_volume"] = float(result.volume)
-            ob["animtools_mass"] = float(result.mass)
-            ob["animtools_density"] = float(self.density)
-            ob["animtools_center_of_mass"] = [float(v) for v in result.center_of_mass]
-            ob["animtools_inertia"] = [float(v) for v in np.asarray(result.inertia).reshape(-1)]
-            ob["animtools_principal_moments"] = [float(v) for v in result.principal_moments]
+            _results.store(ob, _results.MASS_PROPERTIES, {
+                "volume": float(result.volume), "mass": float(result.mass), "density": float(self.density),
+                "center_of_mass": [float(v) for v in result.center_of_mass],
+                "inertia": [float(v) for v in np.asarray(result.inertia).reshape(-1)],
+                "principal_moments": [float(v) for v in result.principal_moments]})
         if len(results) == 1:
             result = results[0][1]
             message = f"{results[0][0].name}: volume {result.volume:.6g}, mass {result.mass:.6g}"

@@ -14,16 +14,16 @@ import numpy as np
 
 from ...animtools import dynamics, maths
 from ...animtools._arrays import describe
-from .. import _common, _keyframes
+from .. import _common, _keyframes, _results
 
-METHOD_ITEMS = [(info.name, info.label, f"{info.label}, order {info.order}"
+METHOD_ITEMS = [(_common.blender_name(info.name), info.label, f"{info.label}, order {info.order}"
                  + (", symplectic" if info.symplectic else "") + f" ({info.equation})")
                 for info in dynamics.METHODS.values()]
 STEP_ITEMS = [
     ('SUBSTEPS', "Substeps", "A whole number of integration steps per frame"),
     ('STEP', "Step Size", "The largest step in seconds (rounded down to fit a frame a whole number of times)"),
 ]
-MASS_PROPERTY = "animtools_mass"
+MASS_PROPERTY = _results.key(_results.MASS)
 
 
 def object_mass(ob, default):
@@ -60,7 +60,7 @@ class ANIMTOOLS_OT_bake_dynamics(bpy.types.Operator):
                                             description="Bake the scene's frame range")
     frame_start: bpy.props.IntProperty(name="Start", default=1, description="First frame (the start state)")
     frame_end: bpy.props.IntProperty(name="End", default=250, description="Last frame baked")
-    method: bpy.props.EnumProperty(name="Integrator", items=METHOD_ITEMS, default='semi_implicit_euler')
+    method: bpy.props.EnumProperty(name="Integrator", items=METHOD_ITEMS, default='SEMI_IMPLICIT_EULER')
     step_mode: bpy.props.EnumProperty(name="Steps", items=STEP_ITEMS, default='SUBSTEPS')
     # Soft limits throughout: the core refuses a script's out-of-range value by name, never a silent clamp.
     substeps: bpy.props.IntProperty(name="Substeps", default=10, soft_min=1, soft_max=1000,
@@ -109,7 +109,7 @@ class ANIMTOOLS_OT_bake_dynamics(bpy.types.Operator):
     def execute(self, context):
         scene = context.scene
         _common.check_editable(scene)
-        objects = _common.objects_named_or_selected(self.objects, context)
+        objects = _common.resolve_objects(context, self.objects)
         if not objects:
             raise _common.OperatorInputError("Select (or name) at least one object")
         for ob in objects:
@@ -130,7 +130,7 @@ class ANIMTOOLS_OT_bake_dynamics(bpy.types.Operator):
                 positions, np.broadcast_to(np.array([given(v) for v in self.velocity]), positions.shape),
                 masses, frame_count=len(frames), fps=fps,
                 substeps=self.substeps if self.step_mode == 'SUBSTEPS' else None,
-                step=given(self.step) if self.step_mode == 'STEP' else None, method=self.method,
+                step=given(self.step) if self.step_mode == 'STEP' else None, method=_common.core_name(self.method),
                 gravity=tuple(given(g) for g in self.gravity), stiffness=given(self.stiffness),
                 damping=given(self.damping), drag=given(self.drag),
                 ground_height=given(self.ground_height) if self.use_ground else None,
@@ -144,10 +144,9 @@ class ANIMTOOLS_OT_bake_dynamics(bpy.types.Operator):
             for index, (ob, values) in enumerate(zip(objects, keys)):
                 _keyframes.write_channels(ob, "location", frames, values)
                 progress.show(ticks + index + 1)
-        scene["animtools_energy_drift"] = float(result.relative_energy_drift)
-        scene["animtools_energy_drift_joules"] = float(result.energy_drift)
-        scene["animtools_dynamics_step"] = float(result.step)
-        scene["animtools_dynamics_method"] = result.method
+        _results.store(scene, _results.DYNAMICS, {
+            "energy_drift": float(result.relative_energy_drift), "energy_drift_joules": float(result.energy_drift),
+            "dynamics_step": float(result.step), "dynamics_method": result.method})
         self.report({'INFO'}, f"Baked {len(objects)} object(s) over {len(frames)} frames, "
                               f"{result.substeps} step(s) per frame ({result.step:.3g} s); "
                               f"relative energy drift {result.relative_energy_drift:+.3g}")

@@ -11,11 +11,8 @@ from .dh_data import CONVENTION_ITEMS
 
 
 def _axis_objects(context, names):
-    if names.strip():
-        objects = _common.objects_named(names)
-    else:
-        # Selection order is not kept by Blender; name order is predictable.
-        objects = sorted((ob for ob in context.selected_objects if ob.type == 'EMPTY'), key=lambda ob: ob.name)
+    # Selection order is not kept by Blender; name order is predictable.
+    objects = _common.resolve_objects(context, names, fallback='BY_NAME', types={'EMPTY'})
     if not objects:
         raise _common.OperatorInputError("Select (or name) the empties whose z-axes are the joint axes")
     return objects
@@ -41,7 +38,7 @@ class ANIMTOOLS_OT_dh_from_axes(bpy.types.Operator):
     objects: bpy.props.StringProperty(name="Axes", description="Comma-separated empties in chain order (empty: the selected empties by name)")
     types: bpy.props.StringProperty(name="Types", description="R or P per joint, e.g. \"RRPRRR\" (empty: all revolute)")
     tool: bpy.props.StringProperty(name="Tool", description="Object whose frame is the tool at the current pose (optional)")
-    convention: bpy.props.EnumProperty(name="Convention", items=CONVENTION_ITEMS, default='modified')
+    convention: bpy.props.EnumProperty(name="Convention", items=CONVENTION_ITEMS, default='MODIFIED')
     name: bpy.props.StringProperty(name="Name", default="DH from Axes")
 
     poll = classmethod(_common.poll_object_mode)
@@ -51,12 +48,13 @@ class ANIMTOOLS_OT_dh_from_axes(bpy.types.Operator):
         axes = _axis_objects(context, self.objects)
         tool_pose = None
         if self.tool:
-            (tool,) = _common.objects_named(self.tool)
+            tool = _common.resolve_object(context, self.tool)
             # The new armature sits at the world origin, so its space is the world.
             tool_pose = kinematics.target_in_base(np.eye(4), _common.world_matrix(tool))
         frames = np.array([_common.world_matrix(ob) for ob in axes])
         chain = kinematics.frames_from_axes(frames[:, :3, 3], frames[:, :3, 2], _joint_types(self.types, len(axes)),
-                                         [ob.name for ob in axes], self.convention, tool_pose=tool_pose)
+                                         [ob.name for ob in axes], _common.core_name(self.convention),
+                                         tool_pose=tool_pose)
         ob = dh_build.build_new(context, chain.replace(name=self.name), self.name, at_origin=True)
         self.report({'INFO'}, f"Built {ob.name!r} from {len(axes)} axes")
         return {'FINISHED'}

@@ -4,7 +4,7 @@
 import bpy
 
 from ...animtools.kinematics import PRESETS
-from .. import _common
+from .. import _common, _properties
 from . import dh_data, dh_rig
 from .dh_table import PRESET_ITEMS
 
@@ -32,7 +32,7 @@ def build_new(context, chain, name, at_origin=False):
         raise
 
 
-class ANIMTOOLS_OT_dh_build_armature(bpy.types.Operator):
+class ANIMTOOLS_OT_dh_build_armature(_properties.ArmatureProperty, bpy.types.Operator):
     """Give the armature one bone per DH joint (rest frame = the joint's DH frame) and a tool bone"""
 
     bl_idname = "animtools.dh_build_armature"
@@ -41,7 +41,6 @@ class ANIMTOOLS_OT_dh_build_armature(bpy.types.Operator):
 
     source: bpy.props.EnumProperty(name="From", items=SOURCE_ITEMS, default='ACTIVE',
                                    description="Rebuild the active armature, or build a new one from a preset")
-    armature: bpy.props.StringProperty(name="Armature", description="Armature to rebuild (empty: the active object)")
     name: bpy.props.StringProperty(name="Name", description="Name of a new armature (empty: the chain's name)")
 
     poll = classmethod(_common.poll_object_mode)
@@ -49,7 +48,7 @@ class ANIMTOOLS_OT_dh_build_armature(bpy.types.Operator):
     @_common.reports_errors
     def execute(self, context):
         if self.source != 'ACTIVE':
-            ob = build_new(context, PRESETS[self.source], self.name)
+            ob = build_new(context, PRESETS[_common.core_name(self.source)], self.name)
         else:
             ob = dh_rig.dh_armature(context, self.armature)
             chain = dh_data.chain_from_table(ob.animtools_dh)

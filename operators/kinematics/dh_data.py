@@ -16,14 +16,15 @@ import bpy
 import numpy as np
 
 from ...animtools.kinematics import DHChain, Joint
+from .. import _common
 
 CONVENTION_ITEMS = [
-    ('modified', "Modified (Craig)", "Tx(a) Rx(alpha) Tz(d) Rz(theta), the book's Eq. B.63: joint i turns about z_i"),
-    ('standard', "Standard", "Rz(theta) Tz(d) Tx(a) Rx(alpha), classic Denavit-Hartenberg: joint i turns about z_(i-1)"),
+    ('MODIFIED', "Modified (Craig)", "Tx(a) Rx(alpha) Tz(d) Rz(theta), the book's Eq. B.63: joint i turns about z_i"),
+    ('STANDARD', "Standard", "Rz(theta) Tz(d) Tx(a) Rx(alpha), classic Denavit-Hartenberg: joint i turns about z_(i-1)"),
 ]
 TYPE_ITEMS = [
-    ('revolute', "Revolute", "The joint variable adds to theta", 'DRIVER_ROTATIONAL_DIFFERENCE', 0),
-    ('prismatic', "Prismatic", "The joint variable adds to d", 'EMPTY_SINGLE_ARROW', 1),
+    ('REVOLUTE', "Revolute", "The joint variable adds to theta", 'DRIVER_ROTATIONAL_DIFFERENCE', 0),
+    ('PRISMATIC', "Prismatic", "The joint variable adds to d", 'EMPTY_SINGLE_ARROW', 1),
 ]
 _UNBOUNDED = 1.0e38
 IDENTITY = tuple(float(v) for v in np.eye(4).reshape(-1))
@@ -31,7 +32,7 @@ IDENTITY = tuple(float(v) for v in np.eye(4).reshape(-1))
 
 class ANIMTOOLS_PG_dh_joint(bpy.types.PropertyGroup):
     # ``name`` (from PropertyGroup) is the joint's name.
-    joint_type: bpy.props.EnumProperty(name="Type", items=TYPE_ITEMS, default='revolute')
+    joint_type: bpy.props.EnumProperty(name="Type", items=TYPE_ITEMS, default='REVOLUTE')
     a: bpy.props.FloatProperty(name="a", subtype='DISTANCE', description="Link length (Table B.1)")
     alpha: bpy.props.FloatProperty(name="alpha", subtype='ANGLE', description="Link twist (Table B.1)")
     d: bpy.props.FloatProperty(name="d", subtype='DISTANCE',
@@ -47,7 +48,7 @@ class ANIMTOOLS_PG_dh_joint(bpy.types.PropertyGroup):
 
 
 class ANIMTOOLS_PG_dh_chain(bpy.types.PropertyGroup):
-    convention: bpy.props.EnumProperty(name="Convention", items=CONVENTION_ITEMS, default='modified')
+    convention: bpy.props.EnumProperty(name="Convention", items=CONVENTION_ITEMS, default='MODIFIED')
     joints: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_dh_joint)
     active_index: bpy.props.IntProperty(name="Active Joint", min=0)
     chain_name: bpy.props.StringProperty(name="Chain", description="Name of the mechanism")
@@ -81,7 +82,7 @@ def _exact(stored, source):
 
 
 def _limit_fields(joint_type):
-    return ("min_angle", "max_angle") if joint_type == 'revolute' else ("min_distance", "max_distance")
+    return ("min_angle", "max_angle") if joint_type == 'REVOLUTE' else ("min_distance", "max_distance")
 
 
 def chain_limits(row, original=None):
@@ -108,7 +109,7 @@ def chain_from_table(dh):
         original = rows[i] if i < len(rows) and isinstance(rows[i], dict) else {}
         values = {key: _exact(getattr(row, key), original.get(key)) for key in ("a", "alpha", "d", "theta")}
         low, high = chain_limits(row, original)
-        joints.append(Joint(type=row.joint_type, min=low, max=high, name=row.name, **values))
+        joints.append(Joint(type=_common.core_name(row.joint_type), min=low, max=high, name=row.name, **values))
 
     def matrix(field):
         stored = np.array(getattr(dh, field), dtype=np.float64)
@@ -117,24 +118,24 @@ def chain_from_table(dh):
             stored = original
         return stored.reshape(4, 4)
 
-    return DHChain(tuple(joints), dh.convention, matrix("base"), matrix("tool"), dh.chain_name)
+    return DHChain(tuple(joints), _common.core_name(dh.convention), matrix("base"), matrix("tool"), dh.chain_name)
 
 
 def fill_table(dh, chain):
     """Write ``chain`` into the table, replacing its rows (bone names are kept by position)."""
     bones = [row.bone for row in dh.joints]
     dh.joints.clear()
-    dh.convention = chain.convention
+    dh.convention = _common.blender_name(chain.convention)
     dh.chain_name = chain.name
     dh.base = tuple(chain.base.reshape(-1))
     dh.tool = tuple(chain.tool.reshape(-1))
     for i, joint in enumerate(chain.joints):
         row = dh.joints.add()
         row.name = joint.name or f"joint{i + 1}"
-        row.joint_type = joint.type
+        row.joint_type = _common.blender_name(joint.type)
         row.a, row.alpha, row.d, row.theta = joint.a, joint.alpha, joint.d, joint.theta
         row.use_limits = math.isfinite(joint.min) or math.isfinite(joint.max)
-        low_field, high_field = _limit_fields(joint.type)
+        low_field, high_field = _limit_fields(row.joint_type)
         # A one-sided limit keeps the other side as wide as a float allows.
         setattr(row, low_field, joint.min if math.isfinite(joint.min) else -3.0e38)
         setattr(row, high_field, joint.max if math.isfinite(joint.max) else 3.0e38)

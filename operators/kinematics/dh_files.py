@@ -7,7 +7,7 @@ import bpy
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ...animtools.kinematics import DHChain
-from .. import _common, _files
+from .. import _common, _files, _properties
 from . import dh_build, dh_data, dh_rig
 
 #: The largest table file dh_import reads.  A table at the joint limit
@@ -73,8 +73,8 @@ class ANIMTOOLS_OT_dh_import(bpy.types.Operator, ImportHelper):
         return {'FINISHED'}
 
 
-class ANIMTOOLS_OT_dh_export(bpy.types.Operator, ExportHelper):
-    """Write the active armature's DH table as JSON (metres and radians)"""
+class ANIMTOOLS_OT_dh_export(_properties.ArmatureProperty, bpy.types.Operator, ExportHelper):
+    """Write a DH armature's table as JSON (metres and radians)"""
 
     bl_idname = "animtools.dh_export"
     bl_label = "Export DH Table"
@@ -82,16 +82,9 @@ class ANIMTOOLS_OT_dh_export(bpy.types.Operator, ExportHelper):
     filename_ext = ".json"
     filter_glob: bpy.props.StringProperty(default="*.json", options={'HIDDEN'})
 
-    @classmethod
-    def poll(cls, context):
-        if not dh_data.has_table(context.active_object):
-            cls.poll_message_set("The active object must be an armature with a DH table")
-            return False
-        return True
-
     @_common.reports_errors
     def execute(self, context):
-        ob = dh_rig.dh_armature(context)
+        ob = dh_rig.dh_armature(context, self.armature)
         # Write only what dh_import reads back: valid, distinct joint names.
         dh_rig.bone_names(ob.animtools_dh)
         text = dh_data.chain_from_table(ob.animtools_dh).to_json() + "\n"

@@ -9,18 +9,8 @@ import numpy as np
 
 from ...animtools import kinematics
 from ...animtools._arrays import describe
-from .. import _common, _keyframes, compat
+from .. import _common, _keyframes, _properties, compat
 from . import dh_data, dh_rig
-
-
-def _poll_dh_armature(cls, context):
-    if not _common.poll_object_mode(cls, context):
-        return False
-    if not dh_data.has_table(context.active_object):
-        cls.poll_message_set("The active object must be an armature with a DH table")
-        return False
-    return True
-
 
 #: A numpy scalar's repr, as numpy 2 prints it in a list's text: ``np.float64(0.3)``,
 #: ``numpy.float32(-1.5)``, ``np.longdouble('0.1')``.  Only the number inside is kept.
@@ -102,9 +92,10 @@ def set_joint_values(armature, values, keyframe=False, frame=None):
     bpy.context.view_layer.update()
 
 
-def _posable_chain(context):
-    """(armature, chain) of the active DH armature, checked editable and built (else OperatorInputError)."""
-    ob = dh_rig.dh_armature(context)
+def _posable_chain(context, armature):
+    """(armature, chain) of the DH armature named ``armature`` (empty: the active object),
+    checked editable and built (else OperatorInputError)."""
+    ob = dh_rig.dh_armature(context, armature)
     _common.check_editable(ob)
     chain = dh_data.chain_from_table(ob.animtools_dh)
     dh_rig.built_bones(ob)
@@ -127,8 +118,8 @@ def _key_joints(ob, frames, values):
         _keyframes.replace_keys_in_range(fcurve, frames, values[:, column])
 
 
-class ANIMTOOLS_OT_dh_set_joints(bpy.types.Operator):
-    """Set the active DH armature's joint variables in table order (radians, or lengths for prismatic joints)"""
+class ANIMTOOLS_OT_dh_set_joints(_properties.ArmatureProperty, bpy.types.Operator):
+    """Set a DH armature's joint variables in table order (radians, or lengths for prismatic joints)"""
 
     bl_idname = "animtools.dh_set_joints"
     bl_label = "Set DH Joints"
@@ -138,11 +129,11 @@ class ANIMTOOLS_OT_dh_set_joints(bpy.types.Operator):
         name="Values", description="One number per joint in table order, e.g. \"0.1, -0.5, 1.2\" (a Python list's text works)")
     keyframe: bpy.props.BoolProperty(name="Keyframe", default=False, description="Key the joints on the current frame")
 
-    poll = classmethod(_poll_dh_armature)
+    poll = classmethod(_common.poll_object_mode)
 
     @_common.reports_errors
     def execute(self, context):
-        ob, chain = _posable_chain(context)
+        ob, chain = _posable_chain(context, self.armature)
         q = parse_values(self.values, chain.n)
         _pose(ob, chain, q, self.keyframe, context.scene.frame_current)
         context.view_layer.update()
@@ -165,7 +156,7 @@ def _ranges(frames):
     return ", ".join(out)
 
 
-class ANIMTOOLS_OT_dh_solve_ik(bpy.types.Operator):
+class ANIMTOOLS_OT_dh_solve_ik(_properties.ArmatureProperty, _properties.frame_range(48), bpy.types.Operator):
     """Pose the DH chain so its tool reaches the target object, on this frame or baked over a range"""
 
     bl_idname = "animtools.dh_solve_ik"
@@ -176,8 +167,6 @@ class ANIMTOOLS_OT_dh_solve_ik(bpy.types.Operator):
     orientation: bpy.props.BoolProperty(name="Match Orientation", default=True,
                                         description="Reach the target's orientation too (off: position only)")
     bake: bpy.props.BoolProperty(name="Bake", default=False, description="Solve every frame of the range and key the joints")
-    frame_start: bpy.props.IntProperty(name="Start", default=1)
-    frame_end: bpy.props.IntProperty(name="End", default=48)
     keyframe: bpy.props.BoolProperty(name="Keyframe", default=False, description="Key the joints on the current frame")
     tolerance: bpy.props.FloatProperty(name="Position Tolerance", default=1e-5, soft_min=1e-9, subtype='DISTANCE',
                                        description="Largest distance from the target that counts as reached")
@@ -187,7 +176,7 @@ class ANIMTOOLS_OT_dh_solve_ik(bpy.types.Operator):
     restarts: bpy.props.IntProperty(name="Restarts", default=30, soft_min=0, soft_max=1000,
                                     description="Random restarts within the joint limits after the first attempt")
 
-    poll = classmethod(_poll_dh_armature)
+    poll = classmethod(_common.poll_object_mode)
 
     def _target(self, context, ob):
         name = self.target or (ob.animtools_dh.ik_target.name if ob.animtools_dh.ik_target else "")
@@ -207,7 +196,7 @@ class ANIMTOOLS_OT_dh_solve_ik(bpy.types.Operator):
 
     @_common.reports_errors
     def execute(self, context):
-        ob, chain = _posable_chain(context)
+        ob, chain = _posable_chain(context, self.armature)
         target_name = self._target(context, ob)
         q0 = chain.clamp(dh_rig.read_joint_values(ob))
         scene = context.scene

@@ -23,7 +23,7 @@ TOOL_BONE = "tool"
 
 def channel(joint_type):
     """(pose-bone property, index) of a joint's variable."""
-    return ("rotation_euler", 2) if joint_type == 'revolute' else ("location", 2)
+    return ("rotation_euler", 2) if joint_type == 'REVOLUTE' else ("location", 2)
 
 
 def data_path(bone_name, joint_type):
@@ -57,9 +57,7 @@ def bone_names(dh):
 
 def dh_armature(context, name=""):
     """The armature named ``name`` or the active object, which must carry a DH table."""
-    ob = bpy.data.objects.get(name) if name else context.active_object
-    if name and ob is None:
-        raise _common.OperatorInputError(f"No object named {name!r}")
+    ob = _common.resolve_object(context, name)
     if ob is None or ob.type != 'ARMATURE':
         raise _common.OperatorInputError("Select an armature with a DH table (or build one from a preset)")
     if not dh_data.has_table(ob):
@@ -242,8 +240,8 @@ def _set_up_pose_bones(ob, names, rows):
     position = {bone.name: k for k, bone in enumerate(pose_bones)}
     ours = np.array([position[name] for name in names])
     types = [row.joint_type for row in rows] + [None]  # the tool bone never moves
-    revolute = np.array([t == 'revolute' for t in types])
-    prismatic = np.array([t == 'prismatic' for t in types])
+    revolute = np.array([t == 'REVOLUTE' for t in types])
+    prismatic = np.array([t == 'PRISMATIC' for t in types])
     locks = np.ones((len(names), 3), dtype=bool)
     for attribute, free in (("lock_rotation", revolute), ("lock_location", prismatic)):
         values = _get(pose_bones, attribute, 3, bool)
@@ -275,7 +273,7 @@ def _set_up_pose_bones(ob, names, rows):
 
 
 def _set_limit_constraint(pose_bone, row):
-    revolute = row is not None and row.joint_type == 'revolute'
+    revolute = row is not None and row.joint_type == 'REVOLUTE'
     for constraint in [c for c in pose_bone.constraints if c.name.startswith(LIMIT_CONSTRAINT)]:
         pose_bone.constraints.remove(constraint)
     if row is None or not row.use_limits:

@@ -7,7 +7,7 @@ from ...animtools.kinematics import PRESETS
 from .. import _common
 from . import dh_data
 
-PRESET_ITEMS = [(key, chain.name, f"{chain.n} joints, {chain.convention} DH") for key, chain in PRESETS.items()]
+PRESET_ITEMS = [(_common.blender_name(key), chain.name, f"{chain.n} joints, {chain.convention} DH") for key, chain in PRESETS.items()]
 
 
 def _active_table(context):
@@ -107,8 +107,9 @@ class ANIMTOOLS_OT_dh_load_preset(bpy.types.Operator):
     @_common.reports_errors
     def execute(self, context):
         dh = _active_table(context)
-        dh_data.fill_table(dh, PRESETS[self.preset])
-        self.report({'INFO'}, f"Loaded {PRESETS[self.preset].name}; press Build Armature to rebuild the bones")
+        chain = PRESETS[_common.core_name(self.preset)]
+        dh_data.fill_table(dh, chain)
+        self.report({'INFO'}, f"Loaded {chain.name}; press Build Armature to rebuild the bones")
         return {'FINISHED'}
 
 

@@ -4,7 +4,7 @@
 import bpy
 
 from ...animtools import maths
-from .. import _common
+from .. import _common, _results
 
 _AXES = [('X', "X", "The object's local X axis"), ('Y', "Y", "The object's local Y axis"),
          ('Z', "Z", "The object's local Z axis")]
@@ -17,8 +17,8 @@ class ANIMTOOLS_OT_closest_points(bpy.types.Operator):
     bl_label = "Closest Points Between Axes"
     bl_options = {'REGISTER', 'UNDO'}
 
-    first: bpy.props.StringProperty(name="First", description="First object (empty: the active object)")
-    second: bpy.props.StringProperty(name="Second", description="Second object (empty: the other selected one)")
+    object: bpy.props.StringProperty(name="Object", description="First object (empty: the active object)")
+    target: bpy.props.StringProperty(name="Target", description="Second object (empty: the other selected one)")
     axis: bpy.props.EnumProperty(name="Axis", items=_AXES, default='Z',
                                  description="Local axis through each object's origin that defines its line")
 
@@ -26,8 +26,8 @@ class ANIMTOOLS_OT_closest_points(bpy.types.Operator):
 
     @_common.reports_errors
     def execute(self, context):
-        first, second = _common.named_or_selected_objects(
-            context, (self.first, self.second), 2, "Closest points")
+        first, second = _common.resolve_objects(context, (self.object, self.target), fallback='ACTIVE_FIRST',
+                                                count=2, what="Closest points")
         column = "XYZ".index(self.axis)
         m1, m2 = _common.world_matrix(first), _common.world_matrix(second)
         result = maths.closest_points_between_lines(m1[:3, 3], m1[:3, column], m2[:3, 3], m2[:3, column])
@@ -38,10 +38,9 @@ class ANIMTOOLS_OT_closest_points(bpy.types.Operator):
         mesh = bpy.data.meshes.new(name)
         mesh.from_pydata([tuple(result.point_on_first), tuple(result.point_on_second)], [(0, 1)], [])
         segment = bpy.data.objects.new(name, mesh)
-        segment["distance"] = float(result.distance)
-        segment["parameter_first"] = float(result.s)
-        segment["parameter_second"] = float(result.t)
-        segment["parallel"] = bool(result.parallel)
+        _results.store(segment, _results.CLOSEST_POINTS, {
+            "distance": float(result.distance), "parameter_first": float(result.s),
+            "parameter_second": float(result.t), "parallel": bool(result.parallel)})
         collection.objects.link(segment)
 
         note = " (axes are parallel: one of many closest pairs)" if result.parallel else ""

@@ -16,7 +16,7 @@ class ANIMTOOLS_OT_bake_slerp(bpy.types.Operator):
     bl_label = "Bake Slerp to Target"
     bl_options = {'REGISTER', 'UNDO'}
 
-    source: bpy.props.StringProperty(name="Object", description="Object to animate (empty: the active object)")
+    object: bpy.props.StringProperty(name="Object", description="Object to animate (empty: the active object)")
     target: bpy.props.StringProperty(name="Target", description="Object whose orientation is reached (empty: the other selected one)")
     frame_start: bpy.props.IntProperty(name="Start", default=1, description="Frame holding the object's current rotation")
     frame_end: bpy.props.IntProperty(name="End", default=48, description="Frame where the target's orientation is reached")
@@ -28,8 +28,8 @@ class ANIMTOOLS_OT_bake_slerp(bpy.types.Operator):
 
     @_common.reports_errors
     def execute(self, context):
-        source, target = _common.named_or_selected_objects(
-            context, (self.source, self.target), 2, "Bake slerp")
+        source, target = _common.resolve_objects(context, (self.object, self.target), fallback='ACTIVE_FIRST',
+                                                 count=2, what="Bake slerp")
         _common.check_editable(source)
         frames = _common.frame_range(self.frame_start, self.frame_end)
 

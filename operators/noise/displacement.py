@@ -17,7 +17,7 @@ import numpy as np
 from ...animtools import maths, noise
 from ...animtools.errors import AnimToolsError
 from ...animtools.io import PC2Writer
-from .. import _common, _files, _keyframes, compat
+from .. import _common, _files, _keyframes, _mesh, compat
 from .settings import DisplacementProperties, settings_of
 
 CACHE_MODIFIER = "AnimTools Noise Cache"
@@ -29,7 +29,7 @@ SHAPE_KEY_LIMIT = 1000
 
 def noise_meshes(context, names):
     """The named (or selected) objects, all meshes; anything else is refused by name."""
-    objects = _common.objects_named_or_selected(names, context)
+    objects = _common.resolve_objects(context, names)
     if not objects:
         raise _common.OperatorInputError("Select (or name) the meshes to displace")
     others = [ob.name for ob in objects if ob.type != 'MESH']
@@ -55,54 +55,14 @@ def _ours(key_name):
     return key_name == PREVIEW_KEY or key_name.startswith(BAKED_KEY_PREFIX)
 
 
-def vertex_weights(ob, group_name):
-    """Per-vertex weights of a vertex group (0 where a vertex is not in it)."""
-    if not group_name:
-        return None
-    group = ob.vertex_groups.get(group_name)
-    if group is None:
-        raise _common.OperatorInputError(f"{ob.name!r} has no vertex group {group_name!r}")
-    weights = np.zeros(len(ob.data.vertices))
-    index = group.index
-    for vertex in ob.data.vertices:
-        for element in vertex.groups:
-            if element.group == index:
-                weights[vertex.index] = element.weight
-    return weights
-
-
-def mesh_arrays(mesh):
-    """Positions and vertex normals (n, 3) of ``mesh``; a vertex in no face gets a zero normal.
-
-    Blender gives such a (loose or wire) vertex its direction from the
-    object's origin as its normal, which is no surface direction: with a
-    zero normal the core leaves it in place under 'NORMAL' displacement.
-    """
-    count = len(mesh.vertices)
-    points, normals = np.empty(count * 3), np.empty(count * 3)
-    mesh.vertices.foreach_get("co", points)
-    mesh.vertices.foreach_get("normal", normals)
-    corners = np.empty(len(mesh.loops), dtype=np.int32)
-    mesh.loops.foreach_get("vertex_index", corners)
-    on_face = np.zeros(count, dtype=bool)
-    on_face[corners] = True
-    normals = normals.reshape(-1, 3)
-    normals[~on_face] = 0.0
-    return points.reshape(-1, 3), normals
-
-
 def evaluated_arrays(context, ob, expected_count):
     """Evaluated object-space (points, normals) of ``ob`` now; the count must not change."""
-    evaluated = ob.evaluated_get(context.evaluated_depsgraph_get())
-    mesh = evaluated.to_mesh()
-    try:
+    with _mesh.mesh_of(context, ob, evaluated=True) as mesh:
         if len(mesh.vertices) != expected_count:
             raise _common.OperatorInputError(
                 f"{ob.name!r} changes its vertex count over time ({expected_count} -> {len(mesh.vertices)});"
                 " a point cache needs a fixed count")
-        return mesh_arrays(mesh)
-    finally:
-        evaluated.to_mesh_clear()
+        return _mesh.positions(mesh), _mesh.vertex_normals(mesh)
 
 
 class _Sampler:
@@ -112,7 +72,7 @@ class _Sampler:
         self.context, self.name, self.operator = context, ob.name, operator
         self.count = len(ob.data.vertices)
         self.deformed = is_deformed(ob) or operator.space == 'WORLD' and ob.animation_data is not None
-        self.weights = vertex_weights(ob, operator.vertex_group)
+        self.weights = _mesh.vertex_weights(ob, operator.vertex_group)
         self.settings = settings_of(operator)
 
     def frames(self, frames):

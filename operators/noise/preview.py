@@ -9,8 +9,8 @@ from bpy.app.handlers import persistent
 
 from ...animtools import noise
 from ...animtools.errors import AnimToolsError
-from .. import _common
-from .displacement import PREVIEW_KEY, mesh_arrays, noise_meshes
+from .. import _common, _mesh
+from .displacement import PREVIEW_KEY, noise_meshes
 from .settings import settings_of
 
 log = logging.getLogger(__name__)
@@ -27,7 +27,7 @@ def preview_objects():
 
 def preview_positions(ob, settings, frame, direction):
     """The rest shape of ``ob`` displaced at ``frame`` (float32, (n, 3)); a failure names ``ob``."""
-    points, normals = mesh_arrays(ob.data)
+    points, normals = _mesh.positions(ob.data), _mesh.vertex_normals(ob.data)
     try:
         ((_, offset),) = noise.displacements(settings, points, [float(frame)], direction, normals)
     except AnimToolsError as error:

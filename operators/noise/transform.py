@@ -56,7 +56,7 @@ class ANIMTOOLS_OT_bake_noise_transform(NoiseProperties, bpy.types.Operator):
 
     @_common.reports_errors
     def execute(self, context):
-        objects = _common.objects_named_or_selected(self.objects, context)
+        objects = _common.resolve_objects(context, self.objects)
         if not objects:
             raise _common.OperatorInputError("Select (or name) the objects to wobble")
         # Every channel not exactly 0 goes to the core, so a negative or NaN amplitude is refused there.

@@ -75,7 +75,7 @@ def test_path_bake_keys_the_object_along_the_spline(tmp_path, make_empty):
     make_empty("Runner")
     path = tmp_path / "path.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(path))
-    result = bake("--blend", path, "path", "--points", "Stop0,Stop1,Stop2,Stop3", "--animate", "Runner",
+    result = bake("--blend", path, "path", "--points", "Stop0,Stop1,Stop2,Stop3", "--object", "Runner",
                   "--kind", "centripetal", "--end", "24", "--follow")
     assert result.returncode == 0, result.stderr
     bpy.ops.wm.open_mainfile(filepath=str(path))
@@ -139,7 +139,7 @@ def test_noise_bake_refuses_unknown_settings(tmp_path):
 def test_ik_bake_keys_a_dh_armature(tmp_path, core):
     import mathutils
 
-    bpy.ops.animtools.dh_build_armature(source="puma560")
+    bpy.ops.animtools.dh_build_armature(source='PUMA560')
     chain = core.kinematics.PRESETS["puma560"]
     goal = bpy.data.objects.new("Goal", None)
     bpy.context.scene.collection.objects.link(goal)

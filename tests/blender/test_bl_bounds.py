@@ -58,7 +58,7 @@ def test_hull_of_a_subdivided_cube_is_six_quads(core):
     assert result.name == "UCX_Cube_00"
     assert len(result.data.polygons) == 6 and len(result.data.vertices) == 8
     assert {len(p.vertices) for p in result.data.polygons} == {4}
-    assert result["volume"] == pytest.approx(8.0, rel=1e-6)
+    assert result["animtools_volume"] == pytest.approx(8.0, rel=1e-6)
     assert snapshot(cube) == before
 
 
@@ -68,7 +68,7 @@ def test_hull_matches_the_core_and_contains_every_vertex(core):
     bpy.ops.animtools.convex_hull(objects="Blob")
     (result,) = created()
     expected = core.bounds.convex_hull(world_points(blob))
-    assert result["volume"] == pytest.approx(expected.volume, rel=1e-9)
+    assert result["animtools_volume"] == pytest.approx(expected.volume, rel=1e-9)
     assert len(result.data.vertices) == len(expected.vertices)
     written = core.bounds.convex_hull(np.array([tuple(v.co) for v in result.data.vertices]))
     assert np.all(written.contains(world_points(blob), tolerance=1e-5))
@@ -85,9 +85,9 @@ def test_sphere_is_the_cores_and_the_mesh_encloses_it(core, method):
     exact = core.bounds.minimal_sphere(points)
     reference = exact if method == "EXACT" else core.bounds.ritter_sphere(points)
     assert empty.empty_display_type == 'SPHERE'
-    assert empty["radius"] == pytest.approx(float(reference.radius), rel=1e-6)
-    assert empty["radius"] >= float(exact.radius) * (1 - 1e-9)
-    assert np.all(np.linalg.norm(points - np.array(empty.location), axis=1) <= empty["radius"] * (1 + 1e-6))
+    assert empty["animtools_radius"] == pytest.approx(float(reference.radius), rel=1e-6)
+    assert empty["animtools_radius"] >= float(exact.radius) * (1 - 1e-9)
+    assert np.all(np.linalg.norm(points - np.array(empty.location), axis=1) <= empty["animtools_radius"] * (1 + 1e-6))
     shell_points = np.array([tuple(shell.matrix_world @ v.co) for v in shell.data.vertices])
     assert np.all(core.bounds.convex_hull(shell_points).contains(points, tolerance=1e-5))
 
@@ -106,9 +106,9 @@ def test_a_kilometre_sphere_is_drawn_by_its_scale_not_a_capped_display_size(core
     np.testing.assert_allclose(tuple(empty.scale), [3e5] * 3, rtol=1e-7)
     world = np.array(empty.matrix_world)
     # The drawn sphere (unit display size times the world scale) is the recorded one.
-    np.testing.assert_allclose(np.linalg.norm(world[:3, :3], axis=0), [empty["radius"]] * 3, rtol=1e-6)
-    np.testing.assert_allclose(world[:3, 3], empty["center"], rtol=1e-6)
-    assert empty["radius"] == pytest.approx(3e5, rel=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(world[:3, :3], axis=0), [empty["animtools_radius"]] * 3, rtol=1e-6)
+    np.testing.assert_allclose(world[:3, 3], empty["animtools_center"], rtol=1e-6)
+    assert empty["animtools_radius"] == pytest.approx(3e5, rel=1e-9)
     shell_points = np.array([tuple(shell.matrix_world @ v.co) for v in shell.data.vertices])
     assert np.all(core.bounds.convex_hull(shell_points).contains(world_points(blob), tolerance=1e-2))
 
@@ -152,9 +152,9 @@ def test_boxes_contain_the_mesh_and_the_oriented_one_is_smaller(core, kind):
     assert np.all(core.bounds.convex_hull(corners).contains(points, tolerance=1e-5))
     aabb_volume = float(core.bounds.aabb(points).volume)
     if kind == "OBB":
-        assert box["volume"] == pytest.approx(8.0, rel=1e-3)
+        assert box["animtools_volume"] == pytest.approx(8.0, rel=1e-3)
     else:
-        assert box["volume"] == pytest.approx(aabb_volume, rel=1e-6)  # mathutils is float32
+        assert box["animtools_volume"] == pytest.approx(aabb_volume, rel=1e-6)  # mathutils is float32
 
 
 def test_slabs_make_a_kdop_that_contains_the_mesh(core):
@@ -162,7 +162,7 @@ def test_slabs_make_a_kdop_that_contains_the_mesh(core):
     blob = mesh_object("Blob", rng.normal(size=(200, 3)))
     bpy.ops.animtools.bounding_slabs(objects="Blob", directions='26')
     (kdop,) = created()
-    assert kdop["planes"] == 26
+    assert kdop["animtools_planes"] == 26
     corners = np.array([tuple(v.co) for v in kdop.data.vertices])
     assert np.all(core.bounds.convex_hull(corners).contains(world_points(blob), tolerance=1e-5))
 
@@ -173,7 +173,7 @@ def test_modifiers_are_bounded_when_asked(core):
     modifier.count = 3
     bpy.ops.animtools.bounding_box(objects="Arrayed", kind='AABB', use_modifiers=True)
     bpy.ops.animtools.bounding_box(objects="Arrayed", kind='AABB', use_modifiers=False, prefix="plain ")
-    volumes = sorted(ob["volume"] for ob in created())
+    volumes = sorted(ob["animtools_volume"] for ob in created())
     assert volumes == pytest.approx([8.0, 24.0], rel=1e-6)
 
 
@@ -183,7 +183,7 @@ def test_one_volume_for_the_whole_selection_and_parenting(core):
     bpy.ops.animtools.bounding_box(objects="First,Second", kind='AABB', group='ALL')
     (both,) = created()
     assert both.name == "Selection"
-    assert both["volume"] == pytest.approx(8.0 * 2.0 * 2.0, rel=1e-6)  # x from -4 to 4
+    assert both["animtools_volume"] == pytest.approx(8.0 * 2.0 * 2.0, rel=1e-6)  # x from -4 to 4
     bpy.ops.animtools.bounding_box(objects="First", kind='AABB', parent=True, prefix="child ")
     child = bpy.data.objects["child First"]
     assert child.parent == first

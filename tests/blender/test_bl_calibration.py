@@ -100,7 +100,7 @@ def test_noisy_pixels_give_the_cores_error_and_update_a_named_camera(core, make_
     path = tmp_path / "points.csv"
     lines = ["object_name,pixel_x,pixel_y"] + [f"{ob.name},{float(x)!r},{float(y)!r}" for ob, (x, y) in zip(empties, noisy)]
     path.write_text("\n".join(lines) + "\n")
-    assert bpy.ops.animtools.calibrate_camera(csv_path=str(path), camera="Shot") == {'FINISHED'}
+    assert bpy.ops.animtools.calibrate_camera(filepath=str(path), camera="Shot") == {'FINISHED'}
     assert "Calibrated Camera" not in bpy.data.objects
     located = np.array([tuple(ob.matrix_world.translation) for ob in empties])
     expected = core.camera.calibrate(located, noisy, 1280, 720)
@@ -115,7 +115,7 @@ def test_csv_without_header_and_list_agree(make_empty, tmp_path):
     empties, pixels, _ = setup(make_empty, 1920, 1080)
     path = tmp_path / "points.csv"
     path.write_text("".join(f"{ob.name}, {float(x)!r}, {float(y)!r}\n" for ob, (x, y) in zip(empties, pixels)))
-    bpy.ops.animtools.calibrate_camera(csv_path=str(path), camera="From CSV")
+    bpy.ops.animtools.calibrate_camera(filepath=str(path), camera="From CSV")
     fill_list(empties, pixels)
     bpy.ops.animtools.calibrate_camera(camera="From List")
     first, second = bpy.data.objects["From CSV"], bpy.data.objects["From List"]
@@ -169,9 +169,9 @@ def test_unknown_names_and_malformed_csv(make_empty, tmp_path):
         path = tmp_path / name
         path.write_text("\n".join(lines) + "\n")
         with pytest.raises(RuntimeError, match=message):
-            bpy.ops.animtools.calibrate_camera(csv_path=str(path))
+            bpy.ops.animtools.calibrate_camera(filepath=str(path))
     with pytest.raises(RuntimeError, match="does not exist"):
-        bpy.ops.animtools.calibrate_camera(csv_path=str(tmp_path / "missing.csv"))
+        bpy.ops.animtools.calibrate_camera(filepath=str(tmp_path / "missing.csv"))
     assert scene_state() == before
 
 
@@ -226,7 +226,7 @@ def test_near_planar_empties_are_refused_and_change_nothing(make_empty, tmp_path
     write_csv(path, empties, noisy)
     before = scene_state()
     with pytest.raises(RuntimeError, match="coplanar"):
-        bpy.ops.animtools.calibrate_camera(csv_path=str(path))
+        bpy.ops.animtools.calibrate_camera(filepath=str(path))
     assert scene_state() == before
 
 
@@ -239,7 +239,7 @@ def test_a_poorly_determined_camera_is_kept_with_a_warning(core, make_empty, tmp
     located = np.array([tuple(ob.matrix_world.translation) for ob in empties])
     expected = core.camera.calibrate(located, noisy, 1920, 1080)
     assert expected.warnings, "the case must be in the warning band"
-    assert bpy.ops.animtools.calibrate_camera(csv_path=str(path)) == {'FINISHED'}
+    assert bpy.ops.animtools.calibrate_camera(filepath=str(path)) == {'FINISHED'}
     camera = bpy.data.objects["Calibrated Camera"]
     assert camera["animtools_calibration_warning"] == expected.warnings[0]
     assert camera["animtools_focal_std"] == pytest.approx(max(expected.std["fx"], expected.std["fy"]))
@@ -255,9 +255,9 @@ def test_ransac_ignores_mistyped_pixels(make_empty, tmp_path):
     write_csv(path, empties, wrong)
     before = scene_state()
     with pytest.raises(RuntimeError, match="RANSAC"):
-        bpy.ops.animtools.calibrate_camera(csv_path=str(path))
+        bpy.ops.animtools.calibrate_camera(filepath=str(path))
     assert scene_state() == before
-    assert bpy.ops.animtools.calibrate_camera(csv_path=str(path), use_ransac=True, ransac_threshold=2.0) == {'FINISHED'}
+    assert bpy.ops.animtools.calibrate_camera(filepath=str(path), use_ransac=True, ransac_threshold=2.0) == {'FINISHED'}
     camera = bpy.data.objects["Calibrated Camera"]
     assert (camera["animtools_inliers"], camera["animtools_points"]) == (20, 30)
     assert camera.data.lens == pytest.approx(truth["lens"], rel=1e-4)
@@ -283,12 +283,12 @@ def test_hostile_csv_files_give_one_clear_error(make_empty, tmp_path):
         path = tmp_path / name
         path.write_bytes(data)
         with pytest.raises(RuntimeError, match=message):
-            bpy.ops.animtools.calibrate_camera(csv_path=str(path))
+            bpy.ops.animtools.calibrate_camera(filepath=str(path))
     huge = tmp_path / "huge.csv"
     with open(huge, "wb") as handle:
         handle.truncate(40 * 2 ** 20)  # sparse: refused by its size, never read
     with pytest.raises(RuntimeError, match="40.0 MiB"):
-        bpy.ops.animtools.calibrate_camera(csv_path=str(huge))
+        bpy.ops.animtools.calibrate_camera(filepath=str(huge))
     assert scene_state() == before
 
 

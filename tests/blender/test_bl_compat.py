@@ -32,9 +32,9 @@ def test_file_path_properties_take_blend_relative_paths_without_warnings():
         warnings.simplefilter("error")
         scene.animtools_noise.filepath = "//noise/{object}.pc2"
         scene.animtools_calibration_csv = "//points.csv"
-        calibrate.csv_path = "//points.csv"
+        calibrate.filepath = "//points.csv"
         bake.filepath = "//bake.pc2"
-    assert (scene.animtools_noise.filepath, scene.animtools_calibration_csv, calibrate.csv_path, bake.filepath) == (
+    assert (scene.animtools_noise.filepath, scene.animtools_calibration_csv, calibrate.filepath, bake.filepath) == (
         "//noise/{object}.pc2", "//points.csv", "//points.csv", "//bake.pc2")
 
 

@@ -17,7 +17,7 @@ PRESET_KEYS = ["planar_3r", "ball_and_socket", "puma560", "stanford", "ur5", "pa
 
 
 def build(preset):
-    assert bpy.ops.animtools.dh_build_armature(source=preset) == {'FINISHED'}
+    assert bpy.ops.animtools.dh_build_armature(source=preset.upper()) == {'FINISHED'}
     return bpy.context.active_object
 
 
@@ -171,7 +171,7 @@ def test_csv_import(core, tmp_path):
     path.write_text("name,type,a,alpha,d,theta,min,max\nbase,revolute,0,0,0.3,0,-1,1\nslide,prismatic,0.2,1.5707963267948966,0,0,0,0.5\n")
     assert bpy.ops.animtools.dh_import(filepath=str(path)) == {'FINISHED'}
     ob = bpy.context.active_object
-    assert [row.joint_type for row in ob.animtools_dh.joints] == ['revolute', 'prismatic']
+    assert [row.joint_type for row in ob.animtools_dh.joints] == ['REVOLUTE', 'PRISMATIC']
     q = np.array([0.4, 0.3])
     set_joints(q)
     chain = core.kinematics.DHChain.from_csv(path.read_text())
@@ -228,7 +228,7 @@ def joint_channels(ob):
     """The joint variables as the bones hold them (float32), in table order."""
     values = []
     for row in ob.animtools_dh.joints:
-        prop = "rotation_euler" if row.joint_type == 'revolute' else "location"
+        prop = "rotation_euler" if row.joint_type == 'REVOLUTE' else "location"
         values.append(getattr(ob.pose.bones[row.bone], prop)[2])
     return np.array(values)
 

@@ -99,8 +99,8 @@ INSTALL_SCRIPT = textwrap.dedent("""
     for ob in (a, b):
         bpy.context.scene.collection.objects.link(ob)
     bpy.context.view_layer.update()
-    assert bpy.ops.animtools.closest_points(first="A", second="B") == {'FINISHED'}
-    print("installed-and-ran", bpy.data.objects["Closest A B"]["distance"])
+    assert bpy.ops.animtools.closest_points(object="A", target="B") == {'FINISHED'}
+    print("installed-and-ran", bpy.data.objects["Closest A B"]["animtools_distance"])
 """)
 
 

@@ -279,13 +279,13 @@ def test_caches_and_exports_follow_the_umask(tmp_path):
     grid("Rock")
     with umask(0o022):
         bpy.ops.animtools.bake_noise_displacement(objects="Rock", filepath=str(tmp_path / "rock.pc2"), **SETTINGS)
-        bpy.ops.animtools.dh_build_armature(source="puma560")
+        bpy.ops.animtools.dh_build_armature(source='PUMA560')
         assert bpy.ops.animtools.dh_export(filepath=str(tmp_path / "puma.json")) == {'FINISHED'}
     assert mode(tmp_path / "rock.pc2") == 0o644 and mode(tmp_path / "puma.json") == 0o644
 
 
 def test_dh_export_onto_a_folder_or_a_read_only_file_is_refused(tmp_path):
-    bpy.ops.animtools.dh_build_armature(source="puma560")
+    bpy.ops.animtools.dh_build_armature(source='PUMA560')
     (tmp_path / "folder.json").mkdir()
     with pytest.raises(RuntimeError, match="is a folder"):
         bpy.ops.animtools.dh_export(filepath=str(tmp_path / "folder.json"))

@@ -49,7 +49,7 @@ def build_scene():
     ob.keyframe_insert("location", frame=10)
     camera = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
     scene.collection.objects.link(camera)
-    assert bpy.ops.animtools.dh_build_armature(source='puma560') == {'FINISHED'}
+    assert bpy.ops.animtools.dh_build_armature(source='PUMA560') == {'FINISHED'}
     rig = bpy.context.active_object
     rig.select_set(True)
     bpy.data.objects["Rock"].select_set(True)
@@ -101,28 +101,28 @@ STRATEGIES = {
     "bounding_sphere": _props(method=st.sampled_from(['EXACT', 'RITTER']), add_mesh=st.booleans(), **BOUNDS),
     "bounding_slabs": _props(directions=st.sampled_from(['6', '14', '18', '26']), **BOUNDS),
     "convex_hull": _props(method=st.sampled_from(['FAST', 'GIFT_WRAP']), tolerance=hostile_floats, **BOUNDS),
-    "bake_slerp": _props(source=names, target=names, frame_start=hostile_ints, frame_end=small_frames,
+    "bake_slerp": _props(object=names, target=names, frame_start=hostile_ints, frame_end=small_frames,
                          shortest_path=st.booleans()),
-    "spline_path": _props(kind=st.sampled_from(['catmull_rom', 'centripetal', 'chordal', 'tcb', 'bisector',
-                                                'relative_length', 'blended_parabolas', 'b_spline']),
+    "spline_path": _props(kind=st.sampled_from(['CATMULL_ROM', 'CENTRIPETAL', 'CHORDAL', 'TCB', 'BISECTOR',
+                                                'RELATIVE_LENGTH', 'BLENDED_PARABOLAS', 'B_SPLINE']),
                           source=st.sampled_from(['OBJECTS', 'CURVE', 'VERTICES']), objects=name_lists,
                           closed=st.booleans(), tension=hostile_floats, continuity=hostile_floats,
-                          bias=hostile_floats, animate=names, frame_start=small_frames, frame_end=small_frames,
-                          timing=st.sampled_from(['constant', 'parabolic', 'sine']), ease_in=hostile_floats,
+                          bias=hostile_floats, object=names, frame_start=small_frames, frame_end=small_frames,
+                          timing=st.sampled_from(['CONSTANT', 'PARABOLIC', 'SINE']), ease_in=hostile_floats,
                           ease_out=hostile_floats, follow=st.booleans()),
     "tcb_interpolate": _props(tension=hostile_floats, continuity=hostile_floats, bias=hostile_floats,
                               ease_to=hostile_floats, ease_from=hostile_floats,
                               scope=st.sampled_from(['AUTO', 'SELECTED', 'ALL']),
-                              rule=st.sampled_from(['time_adjusted', 'unadjusted']),
-                              end=st.sampled_from(['natural', 'auto', 'parabolic']), tolerance=hostile_floats,
+                              rule=st.sampled_from(['TIME_ADJUSTED', 'UNADJUSTED']),
+                              end=st.sampled_from(['NATURAL', 'AUTO', 'PARABOLIC']), tolerance=hostile_floats,
                               object=st.one_of(st.just("A"), names)),
-    "dh_build_armature": _props(source=st.sampled_from(['ACTIVE', 'puma560', 'stanford', 'ur5']),
+    "dh_build_armature": _props(source=st.sampled_from(['ACTIVE', 'PUMA560', 'STANFORD', 'UR5']),
                                 armature=names, name=names),
     "dh_set_joints": _props(values=st.one_of(
         st.lists(hostile_floats, min_size=0, max_size=8).map(lambda v: ", ".join(repr(x) for x in v)),
         st.text(max_size=20), st.sampled_from(["[0, 0, 0, 0, 0, 0]", "0 0 0 0 0 0", "(1,2,3,4,5,6)"])),
-        keyframe=st.booleans()),
-    "dh_solve_ik": _props(target=names, orientation=st.booleans(), bake=st.booleans(), frame_start=small_frames,
+        keyframe=st.booleans(), armature=names),
+    "dh_solve_ik": _props(armature=names, target=names, orientation=st.booleans(), bake=st.booleans(), frame_start=small_frames,
                           frame_end=st.integers(-5, 4), keyframe=st.booleans(), tolerance=hostile_floats,
                           angle_tolerance=hostile_floats, restarts=st.integers(0, 3)),
     "bake_noise_displacement": _props(objects=name_lists, direction=st.sampled_from(['NORMAL', 'X', 'VECTOR']),
@@ -135,8 +135,8 @@ STRATEGIES = {
     "noise_preview": st.just({}),
     # Scene range off and steps not below 1e-3 s: a 250-frame bake at 1e-7 s steps would take minutes.
     "bake_dynamics": _props(objects=name_lists, use_scene_range=st.just(False), frame_start=small_frames,
-                            frame_end=small_frames, method=st.sampled_from(['euler', 'rk4', 'semi_implicit_euler',
-                                                                            'verlet', 'implicit_euler']),
+                            frame_end=small_frames, method=st.sampled_from(['EULER', 'RK4', 'SEMI_IMPLICIT_EULER',
+                                                                            'VERLET', 'IMPLICIT_EULER']),
                             step_mode=st.sampled_from(['SUBSTEPS', 'STEP']), substeps=st.integers(1, 20),
                             step=st.one_of(st.floats(1e-3, 1.0), st.sampled_from([0.0, -1.0, float("nan"),
                                                                                    float("inf")])), mass=hostile_floats, velocity=vectors(), gravity=vectors(),
@@ -148,7 +148,7 @@ STRATEGIES = {
                            duration=hostile_floats),
     "calibrate_camera": _props(camera=names, sensor_width=hostile_floats, refine=st.booleans(),
                                set_active=st.booleans()),
-    "closest_points": _props(first=names, second=names, axis=st.sampled_from(['X', 'Y', 'Z'])),
+    "closest_points": _props(object=names, target=names, axis=st.sampled_from(['X', 'Y', 'Z'])),
 }
 
 
@@ -160,8 +160,8 @@ def _enum_items(operator, prop):
 def test_the_strategies_name_only_real_enum_items():
     # A misspelt enum item would make bpy.ops refuse the call before the operator runs.
     assert {'HD_1080P24', 'NTSC', 'PAL', 'HD_720P60', 'HD_1080P2997'} <= _enum_items("video_preset", "standard")
-    assert {'euler', 'rk4', 'semi_implicit_euler', 'verlet', 'implicit_euler'} <= _enum_items("bake_dynamics", "method")
-    assert {'puma560', 'stanford', 'ur5'} <= _enum_items("dh_build_armature", "source")
+    assert {'EULER', 'RK4', 'SEMI_IMPLICIT_EULER', 'VERLET', 'IMPLICIT_EULER'} <= _enum_items("bake_dynamics", "method")
+    assert {'PUMA560', 'STANFORD', 'UR5'} <= _enum_items("dh_build_armature", "source")
 
 
 @pytest.mark.parametrize("operator", sorted(STRATEGIES))
@@ -193,6 +193,6 @@ def test_calibration_csv_files_give_a_camera_or_a_report_that_changes_nothing():
         path = f"{folder}/points.csv"
         with open(path, "wb") as handle:
             handle.write(data)
-        run_operator("calibrate_camera", dict(properties, csv_path=path))
+        run_operator("calibrate_camera", dict(properties, filepath=path))
 
     check()

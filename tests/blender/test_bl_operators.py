@@ -28,10 +28,10 @@ class TestClosestPoints:
         make_empty("B", location=(3.0, 1.0, 2.0), rotation=(math.pi / 2, 0.0, 0.0))
         bpy.context.view_layer.update()
         before = [tuple(map(tuple, bpy.data.objects[n].matrix_world)) for n in ("A", "B")]
-        assert bpy.ops.animtools.closest_points(first="A", second="B") == {'FINISHED'}
+        assert bpy.ops.animtools.closest_points(object="A", target="B") == {'FINISHED'}
         segment = bpy.data.objects["Closest A B"]
-        assert segment["distance"] == pytest.approx(3.0)
-        assert not segment["parallel"]
+        assert segment["animtools_distance"] == pytest.approx(3.0)
+        assert not segment["animtools_parallel"]
         points = [tuple(v.co) for v in segment.data.vertices]
         np.testing.assert_allclose(points, [(0, 0, 2), (3, 0, 2)], atol=1e-6)
         assert segment.users_collection[0].name == "AnimTools"
@@ -42,8 +42,8 @@ class TestClosestPoints:
         make_empty("B", location=(0.0, 4.0, 0.0))
         bpy.context.view_layer.objects.active = a
         assert bpy.ops.animtools.closest_points(axis='X') == {'FINISHED'}
-        assert bpy.data.objects["Closest A B"]["distance"] == pytest.approx(4.0)
-        assert bpy.data.objects["Closest A B"]["parallel"]
+        assert bpy.data.objects["Closest A B"]["animtools_distance"] == pytest.approx(4.0)
+        assert bpy.data.objects["Closest A B"]["animtools_parallel"]
 
     @pytest.mark.parametrize("names, message", [
         (("A", ""), "exactly 2 objects"),
@@ -57,7 +57,7 @@ class TestClosestPoints:
             ob.select_set(False)
         before = scene_state()
         with pytest.raises(RuntimeError, match=message):
-            bpy.ops.animtools.closest_points(first=names[0], second=names[1])
+            bpy.ops.animtools.closest_points(object=names[0], target=names[1])
         assert scene_state() == before
 
 
@@ -75,7 +75,7 @@ class TestBakeSlerp:
         bpy.context.view_layer.update()
         start = source.matrix_basis.to_quaternion()
         end_world = self.world_quaternion("Target")
-        assert bpy.ops.animtools.bake_slerp(source="Source", target="Target",
+        assert bpy.ops.animtools.bake_slerp(object="Source", target="Target",
                                             frame_start=5, frame_end=25) == {'FINISHED'}
         assert source.rotation_mode == 'QUATERNION'
         bpy.context.scene.frame_set(25)
@@ -89,7 +89,7 @@ class TestBakeSlerp:
     def test_long_way_round_turns_more_than_half_a_turn(self, make_empty):
         make_empty("Source")
         make_empty("Target", rotation=(0.0, 0.0, math.radians(60)))
-        bpy.ops.animtools.bake_slerp(source="Source", target="Target", frame_start=1, frame_end=3,
+        bpy.ops.animtools.bake_slerp(object="Source", target="Target", frame_start=1, frame_end=3,
                                      shortest_path=False)
         bpy.context.scene.frame_set(2)
         halfway = bpy.data.objects["Source"].rotation_quaternion
@@ -103,7 +103,7 @@ class TestBakeSlerp:
         make_empty("Target")
         before = scene_state()
         with pytest.raises(RuntimeError, match=message):
-            bpy.ops.animtools.bake_slerp(source="Source", target="Target",
+            bpy.ops.animtools.bake_slerp(object="Source", target="Target",
                                          frame_start=frames[0], frame_end=frames[1])
         assert scene_state() == before
         assert bpy.data.objects["Source"].animation_data is None

@@ -83,7 +83,7 @@ def test_matches_the_core_on_a_sphere_and_reads_the_selection(core, addon):
     box = cube("Box")
     bpy.context.view_layer.update()
     bpy.ops.animtools.mass_properties(density=7.0)
-    vertices, triangles = addon("dynamics.mass_properties").world_triangles(bpy.context, ball, True)
+    vertices, triangles = addon("_mesh").world_triangles(bpy.context, ball, True)
     assert len(triangles) == 24 * 10 * 2 + 2 * 24
     expected = core.dynamics.mesh_mass_properties(vertices, triangles, 7.0)
     assert ball["animtools_mass"] == pytest.approx(expected.mass, rel=1e-12)
@@ -162,7 +162,7 @@ def test_free_fall_is_the_closed_form_at_every_keyed_frame(addon, method):
     scene = bpy.context.scene
     scene.frame_start, scene.frame_end = 1, 49
     ball = empty("Ball", (1.0, 2.0, 50.0))
-    assert bpy.ops.animtools.bake_dynamics(method=method, substeps=4, use_ground=False) == {'FINISHED'}
+    assert bpy.ops.animtools.bake_dynamics(method=method.upper(), substeps=4, use_ground=False) == {'FINISHED'}
     frames, values = location_keys(addon, ball)
     np.testing.assert_array_equal(frames, np.arange(1, 50))
     t = (frames - 1) / 24.0
@@ -179,7 +179,7 @@ def test_every_integrator_keys_the_cores_run(core, addon, method):
     a = empty("A", (0.0, 0.0, 3.0))
     b = empty("B", (1.0, 0.0, 5.0))
     b["animtools_mass"] = 3.0
-    bpy.ops.animtools.bake_dynamics(method=method, use_scene_range=False, frame_start=5, frame_end=60,
+    bpy.ops.animtools.bake_dynamics(method=method.upper(), use_scene_range=False, frame_start=5, frame_end=60,
                                     step_mode='STEP', step=0.01, mass=2.0, velocity=(1.0, 0.0, 2.0),
                                     stiffness=4.0, damping=0.3, drag=0.2, use_ground=True, ground_height=0.5,
                                     friction=0.4, restitution=0.6)
@@ -203,7 +203,7 @@ def test_mass_property_and_drag_give_stokes_fall(core, addon):
     heavy = empty("Heavy", (0.0, 0.0, 100.0))
     heavy["animtools_mass"] = 4.0
     light = empty("Light", (2.0, 0.0, 100.0))
-    bpy.ops.animtools.bake_dynamics(method='rk4', substeps=10, mass=0.5, drag=1.5, use_ground=False)
+    bpy.ops.animtools.bake_dynamics(method='RK4', substeps=10, mass=0.5, drag=1.5, use_ground=False)
     for ob, mass in ((heavy, 4.0), (light, 0.5)):
         frames, values = location_keys(addon, ob)
         t = (frames - 1) / 24.0
@@ -216,7 +216,7 @@ def test_mass_property_and_drag_give_stokes_fall(core, addon):
 def test_damped_spring_is_the_closed_form(core, addon):
     bpy.context.scene.frame_start, bpy.context.scene.frame_end = 1, 72
     ob = empty("Bob", (0.0, 0.0, 0.0))
-    bpy.ops.animtools.bake_dynamics(method='rk4', substeps=8, mass=2.0, velocity=(3.0, 0.0, 0.0),
+    bpy.ops.animtools.bake_dynamics(method='RK4', substeps=8, mass=2.0, velocity=(3.0, 0.0, 0.0),
                                     gravity=(0.0, 0.0, 0.0), stiffness=50.0, damping=1.0, use_ground=False)
     frames, values = location_keys(addon, ob)
     x, _ = core.dynamics.damped_oscillator((frames - 1) / 24.0, 0.0, 3.0, 50.0, 1.0, 2.0)
@@ -232,7 +232,7 @@ def test_parented_objects_fall_in_world_space(addon):
     child.parent = parent
     bpy.context.view_layer.update()
     start = np.array(child.matrix_world.translation)
-    bpy.ops.animtools.bake_dynamics(objects="Child", method='verlet', use_ground=False)
+    bpy.ops.animtools.bake_dynamics(objects="Child", method='VERLET', use_ground=False)
     for frame in (1, 13, 25):
         bpy.context.scene.frame_set(frame)
         t = (frame - 1) / 24.0
@@ -247,7 +247,7 @@ def test_unstable_steps_and_bad_masses_leave_the_scene_unchanged():
     empty("B", (0.0, 1.0, 1.0))
     before = scene_state()
     with pytest.raises(RuntimeError, match="unstable"):
-        bpy.ops.animtools.bake_dynamics(method='euler', substeps=1, stiffness=1.0e5, use_ground=False)
+        bpy.ops.animtools.bake_dynamics(method='EULER', substeps=1, stiffness=1.0e5, use_ground=False)
     assert scene_state() == before
     a["animtools_mass"] = 0.0
     with pytest.raises(RuntimeError, match="'A' has mass 0 from its animtools_mass property"):

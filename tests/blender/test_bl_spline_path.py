@@ -34,7 +34,7 @@ OPEN_AND_CLOSED = [(kind, closed) for kind in ("catmull_rom", "centripetal", "ch
 @pytest.mark.parametrize("kind, closed", OPEN_AND_CLOSED)
 def test_curve_is_exactly_the_spline(core, markers, kind, closed):
     names = ",".join(ob.name for ob in markers)
-    assert bpy.ops.animtools.spline_path(objects=names, kind=kind, closed=closed, tension=0.3) == {'FINISHED'}
+    assert bpy.ops.animtools.spline_path(objects=names, kind=kind.upper(), closed=closed, tension=0.3) == {'FINISHED'}
     path = next(ob for ob in bpy.data.objects if ob.name.startswith("Path"))
     spline = core.curves.path_spline(np.array(POINTS), kind, closed, tension=0.3)
     u = np.linspace(0, 1, 9)
@@ -46,7 +46,7 @@ def test_curve_is_exactly_the_spline(core, markers, kind, closed):
 def test_animated_object_moves_at_constant_speed_and_follows_the_tangent(core, markers, make_empty):
     mover = make_empty("Mover")
     names = ",".join(ob.name for ob in markers)
-    bpy.ops.animtools.spline_path(objects=names, kind="centripetal", animate="Mover", frame_start=1,
+    bpy.ops.animtools.spline_path(objects=names, kind='CENTRIPETAL', object="Mover", frame_start=1,
                                   frame_end=41, follow=True)
     spline = core.curves.path_spline(np.array(POINTS), "centripetal")
     table = core.curves.arc_length_table(spline)
@@ -133,7 +133,7 @@ def test_mesh_vertices_in_object_mode_keep_the_last_edit_mode_history_then_index
 def test_ease_outside_the_unit_interval_is_refused_not_clamped(markers):
     # A hard 0..1 limit used to turn 1.5 into 1 and bake that.
     with pytest.raises(RuntimeError, match=r"ease_in must lie in \[0, 1\]"):
-        bpy.ops.animtools.spline_path(objects="P0,P1,P2", animate="P1", timing='parabolic', ease_in=1.5,
+        bpy.ops.animtools.spline_path(objects="P0,P1,P2", object="P1", timing='PARABOLIC', ease_in=1.5,
                                       ease_out=0.0)
     assert not any(ob.name.startswith("Path") for ob in bpy.data.objects)
     assert bpy.data.objects["P1"].animation_data is None
@@ -142,9 +142,9 @@ def test_ease_outside_the_unit_interval_is_refused_not_clamped(markers):
 @pytest.mark.parametrize("options, message", [
     (dict(objects="P0"), "needs at least 2 points"),
     (dict(objects="P0,Nope"), "No object named 'Nope'"),
-    (dict(objects="P0,P1,P2", kind="b_spline"), "needs at least 4 points"),
-    (dict(objects="P0,P1,P2", animate="P1", frame_start=5, frame_end=5), "must come after"),
-    (dict(objects="P0,P1,P2,P3,P4", kind="b_spline", closed=True), "cannot be closed"),
+    (dict(objects="P0,P1,P2", kind='B_SPLINE'), "needs at least 4 points"),
+    (dict(objects="P0,P1,P2", object="P1", frame_start=5, frame_end=5), "must come after"),
+    (dict(objects="P0,P1,P2,P3,P4", kind='B_SPLINE', closed=True), "cannot be closed"),
     (dict(source='CURVE'), "Make a curve"),
 ])
 def test_bad_input_reports_and_creates_nothing(markers, options, message):

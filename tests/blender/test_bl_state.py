@@ -32,7 +32,7 @@ def scene():
     camera = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
     bpy.context.scene.collection.objects.link(camera)
     bpy.data.materials.new("Paint")
-    assert bpy.ops.animtools.dh_build_armature(source='puma560') == {'FINISHED'}
+    assert bpy.ops.animtools.dh_build_armature(source='PUMA560') == {'FINISHED'}
     # Evaluated once, so the animated location already equals its F-curve.
     bpy.context.scene.frame_set(1)
     return bpy.context.scene
