@@ -2,7 +2,13 @@
 
 Quaternions live in their own namespace, ``maths.quaternions``, because their
 function names (``inverse``, ``normalize``, ``angle_between``) are those of
-matrices and vectors here.
+matrices and vectors here:
+
+>>> from animtools import maths
+>>> maths.inverse([[2, 0], [0, 4]]).tolist()
+[[0.5, 0.0], [0.0, 0.25]]
+>>> maths.quaternions.inverse([1, 1, 1, 1]).tolist()
+[0.25, -0.25, -0.25, -0.25]
 
 Linear algebra of Appendix B.1: LU decomposition, substitution, inverse, determinant, and least squares by SVD
 --------------------------------------------------------------------------------------------------------------
@@ -25,10 +31,11 @@ Geometric computations of Parent's Appendix B.2 (sections B.2.1-B.2.9)
 
 Quaternions of Parent's Appendix B.3.4 as float64 arrays
 --------------------------------------------------------
-the namespace ``maths.quaternions``: IDENTITY, angle_between, canonical,
-conjugate, dot, double, from_axis_angle, from_matrix, hemisphere_of, inverse,
-multiply, norm, normalize, rotate_vectors, same_rotation, slerp, to_axis_angle,
-to_matrix, turn
+Arrays of shape ``(..., 4)`` in the order ``(w, x, y, z)``, scalar first (the
+book's ``[s, x, y, z]`` and Blender's), in the namespace ``maths.quaternions``:
+IDENTITY, angle_between, canonical, conjugate, dot, double, from_axis_angle,
+from_matrix, hemisphere_of, inverse, multiply, norm, normalize, rotate_vectors,
+same_rotation, slerp, to_axis_angle, to_matrix, turn
 """
 
 from ._linalg import (

@@ -13,6 +13,7 @@ stored below U in one array (Fig. B.1), and the row swaps recorded as in
 from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import as_float_array, describe, row_blocks
 from ..errors import InvalidInputError, SingularMatrixError
@@ -40,15 +41,32 @@ _ON_SINGULAR = ("raise", "nan")
 
 
 class LUFactorization(NamedTuple):
-    """The result of :func:`lu_factor`.
+    """The result of :func:`lu_factor`: L and U in one array, the row swaps and their parity (Fig. B.1).
 
-    ``lu`` holds U on and above the diagonal and L (unit diagonal, not
-    stored) below it, rows in pivoted order (Fig. B.1).  ``pivots[j]`` is the
-    row swapped with row ``j`` at step ``j`` (the book's ``rowswaps``, the
-    same convention as LAPACK and ``scipy.linalg.lu_factor``).  ``parity`` is
-    +1 or -1 for an even or odd number of swaps (the book's ``val``).
-    ``singular`` marks matrices whose pivot fell below ``rtol``; their other
-    fields are meaningless.
+    Attributes
+    ----------
+    lu : (..., n, n) ndarray
+        U on and above the diagonal and L (unit diagonal, not stored) below
+        it, rows in pivoted order (Fig. B.1).
+    pivots : (..., n) ndarray of int
+        ``pivots[j]`` is the row swapped with row ``j`` at step ``j`` (the
+        book's ``rowswaps``, the same convention as LAPACK and
+        ``scipy.linalg.lu_factor``).
+    parity : (...) ndarray
+        +1 or -1 for an even or odd number of swaps (the book's ``val``).
+    singular : (...) ndarray of bool
+        Matrices whose best row-scaled pivot fell below ``rtol``; their other
+        fields are meaningless.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import maths
+    >>> factorization = maths.lu_factor([[1, 2], [3, 4]])
+    >>> np.round(factorization.lu, 6).tolist()
+    [[3.0, 4.0], [0.333333, 0.666667]]
+    >>> factorization.pivots.tolist(), float(factorization.parity), bool(factorization.singular)
+    ([1, 1], -1.0, False)
     """
 
     lu: np.ndarray
@@ -58,11 +76,30 @@ class LUFactorization(NamedTuple):
 
 
 class LeastSquaresSolution(NamedTuple):
-    """The result of :func:`lstsq_svd`.
+    """The result of :func:`lstsq_svd`: the solution and what it says about the conditioning (B.1.2).
 
-    ``singular_values`` are all of them, largest first, before thresholding,
-    so callers can judge the conditioning themselves (B.1.2); ``rank`` counts
-    those kept.  ``residual`` is the Euclidean norm of ``a @ x - b``.
+    Attributes
+    ----------
+    x : (..., n) or (..., n, k) ndarray
+        The minimum-norm least-squares solution, shaped like ``b`` with
+        ``n`` rows.
+    singular_values : (..., min(m, n)) ndarray
+        All singular values of ``a``, largest first, before thresholding, so
+        callers can judge the conditioning themselves.
+    rank : (...) ndarray of int
+        How many singular values were kept.
+    residual : (...) or (..., k) ndarray
+        The Euclidean norm of ``a @ x - b`` (per column of ``b``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import maths
+    >>> result = maths.lstsq_svd([[1, 1], [1, 1]], [2, 4])
+    >>> np.round(result.x, 6).tolist(), int(result.rank), round(float(result.residual), 6)
+    ([1.5, 1.5], 1, 1.414214)
+    >>> np.round(result.singular_values, 6).tolist()
+    [2.0, 0.0]
     """
 
     x: np.ndarray
@@ -188,13 +225,45 @@ def _check_on_singular(on_singular):
         raise InvalidInputError(f"on_singular must be one of {_ON_SINGULAR}, got {describe(on_singular)}")
 
 
-def lu_factor(a, rtol=DEFAULT_RTOL, on_singular="raise"):
+def lu_factor(a: npt.ArrayLike, rtol: float = DEFAULT_RTOL, on_singular: str = "raise") -> LUFactorization:
     """LU decomposition with implicit partial pivoting (Eqs. B.13-B.15, Fig. B.2).
 
-    ``a`` is (n, n) or a stack (..., n, n).  A matrix is singular when its best
-    row-scaled pivot is at most ``rtol``; with ``on_singular='raise'`` that is
-    a :class:`SingularMatrixError` naming the first such matrix, with
-    ``'nan'`` it is only flagged in the result's ``singular`` mask.
+    Each candidate pivot is compared as if its row were scaled so its
+    largest entry is 1 (the book's ``rowscale``); L has a unit diagonal and
+    is stored below U in one array (Fig. B.1).
+
+    Parameters
+    ----------
+    a : (n, n) or (..., n, n) array_like
+        One square matrix or a stack of them.
+    rtol : float, optional
+        A matrix is singular when its best row-scaled pivot is at most
+        ``rtol`` (default :data:`DEFAULT_RTOL`, 1e-12).
+    on_singular : {'raise', 'nan'}, optional
+        Raise for a singular matrix, or only flag it in the result's
+        ``singular`` mask.
+
+    Returns
+    -------
+    LUFactorization
+        ``lu`` (..., n, n), ``pivots`` (..., n), ``parity`` (...) and
+        ``singular`` (...), ready for :func:`lu_solve`.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``a`` is not square, is empty or holds NaN or infinity, or
+        ``on_singular`` is neither 'raise' nor 'nan'.
+    SingularMatrixError
+        With ``on_singular='raise'``, if a matrix is singular; the message
+        names the first and ``indices`` lists them all.
+
+    Examples
+    --------
+    >>> from animtools import maths
+    >>> factorization = maths.lu_factor([[[1, 2], [2, 4]], [[1, 0], [0, 1]]], on_singular="nan")
+    >>> factorization.singular.tolist()
+    [True, False]
     """
     _check_on_singular(on_singular)
     a = _square_stack(a)
@@ -220,12 +289,41 @@ def lu_factor(a, rtol=DEFAULT_RTOL, on_singular="raise"):
     )
 
 
-def lu_solve(factorization, b):
+def lu_solve(factorization: LUFactorization, b: npt.ArrayLike) -> np.ndarray:
     """Solve ``A x = b`` reusing a factorisation from :func:`lu_factor` (Eq. B.11).
 
-    ``b`` is (..., n) for one right-hand side per matrix or (..., n, k) for
-    k of them, with the factorisation's batch shape (or one that broadcasts
-    to it).  Solutions of matrices flagged singular are NaN.
+    The recorded row swaps, then forward substitution with L (Eq. B.12, the
+    third row as corrected in the errata), then back substitution with U.
+
+    Parameters
+    ----------
+    factorization : LUFactorization
+        The factorisation of ``A`` (n, n) or of a stack (..., n, n).
+    b : (..., n) or (..., n, k) array_like
+        One right-hand side per matrix, or k of them as columns, with the
+        factorisation's batch shape (or one that broadcasts to it).
+
+    Returns
+    -------
+    (..., n) or (..., n, k) ndarray
+        The solutions, shaped like ``b`` after broadcasting; those of
+        matrices flagged singular are NaN.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``b`` holds NaN or infinity or its shape does not fit the
+        factorisation.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import maths
+    >>> factorization = maths.lu_factor([[1, 2], [3, 4]])
+    >>> np.round(maths.lu_solve(factorization, [5, 11]), 6).tolist()
+    [1.0, 2.0]
+    >>> np.round(maths.lu_solve(factorization, [[5, 1], [11, 3]]), 6).tolist()
+    [[1.0, 1.0], [2.0, 0.0]]
     """
     lu = np.asarray(factorization.lu)
     batch_shape, n = lu.shape[:-2], lu.shape[-1]
@@ -257,17 +355,82 @@ def lu_solve(factorization, b):
     return x[..., 0] if vector else x
 
 
-def solve(a, b, rtol=DEFAULT_RTOL):
-    """Solve ``A x = b`` by LU decomposition and substitution (Eqs. B.10-B.12)."""
+def solve(a: npt.ArrayLike, b: npt.ArrayLike, rtol: float = DEFAULT_RTOL) -> np.ndarray:
+    """Solve ``A x = b`` by LU decomposition and substitution (Eqs. B.10-B.12).
+
+    :func:`lu_factor` followed by :func:`lu_solve`.
+
+    Parameters
+    ----------
+    a : (n, n) or (..., n, n) array_like
+        One square matrix or a stack of them.
+    b : (..., n) or (..., n, k) array_like
+        One right-hand side per matrix, or k of them as columns.
+    rtol : float, optional
+        Singularity threshold on the best row-scaled pivot, as in
+        :func:`lu_factor`.
+
+    Returns
+    -------
+    (..., n) or (..., n, k) ndarray
+        The solutions ``x``, shaped like ``b``.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``a`` is not square or empty, ``b`` does not fit it, or either
+        holds NaN or infinity.
+    SingularMatrixError
+        If a matrix is singular within ``rtol``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import maths
+    >>> np.round(maths.solve([[2, 1], [1, 3]], [3, 5]), 6).tolist()
+    [0.8, 1.4]
+    """
     return lu_solve(lu_factor(a, rtol=rtol), b)
 
 
-def inverse(a, rtol=DEFAULT_RTOL, on_singular="raise"):
+def inverse(a: npt.ArrayLike, rtol: float = DEFAULT_RTOL, on_singular: str = "raise") -> np.ndarray:
     """Inverse by LU, solved column by column against the identity (B.1.1, Fig. B.12).
 
     Works on one matrix or a stack; for a stack of small matrices (a million
-    4x4 transforms) it runs block-wise in numpy.  With ``on_singular='nan'``
-    singular members come back as NaN instead of raising.
+    4x4 transforms) it runs block-wise in numpy.
+
+    Parameters
+    ----------
+    a : (n, n) or (..., n, n) array_like
+        One square matrix or a stack of them.
+    rtol : float, optional
+        Singularity threshold on the best row-scaled pivot, as in
+        :func:`lu_factor`.
+    on_singular : {'raise', 'nan'}, optional
+        Raise for a singular matrix, or return NaN for it.
+
+    Returns
+    -------
+    (..., n, n) ndarray
+        The inverses.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``a`` is not square, is empty or holds NaN or infinity, or
+        ``on_singular`` is neither 'raise' nor 'nan'.
+    SingularMatrixError
+        With ``on_singular='raise'``, if a matrix is singular; the message
+        names the first and ``indices`` lists them all.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import maths
+    >>> maths.inverse([[2, 0], [0, 4]]).tolist()
+    [[0.5, 0.0], [0.0, 0.25]]
+    >>> bool(np.isnan(maths.inverse([[1, 2], [2, 4]], on_singular="nan")).all())
+    True
     """
     _check_on_singular(on_singular)
     a = _square_stack(a)
@@ -313,13 +476,37 @@ def _cofactor_determinant(a):
     return total
 
 
-def determinant(a):
-    """Determinant of one matrix or a stack (..., n, n).
+def determinant(a: npt.ArrayLike) -> np.ndarray:
+    """Determinant of one matrix or a stack (Eq. B.8).
 
     Up to 4x4, the cofactor expansion of Eq. B.8; larger matrices use the
     product of U's diagonal times the swap parity of the LU decomposition
     (Fig. B.2 ``val``).  Never raises for singular input: an exactly
     singular matrix gives 0.
+
+    Parameters
+    ----------
+    a : (n, n) or (..., n, n) array_like
+        One square matrix or a stack of them.
+
+    Returns
+    -------
+    (...) ndarray
+        One determinant per matrix.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``a`` is not square, is empty or holds NaN or infinity.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import maths
+    >>> float(maths.determinant([[2, 0], [0, 3]]))
+    6.0
+    >>> maths.determinant(np.stack([2 * np.eye(4), np.eye(4)])).tolist()
+    [16.0, 1.0]
     """
     a = _square_stack(a)
     n = a.shape[-1]
@@ -340,15 +527,46 @@ def determinant(a):
     return result.reshape(a.shape[:-2])
 
 
-def lstsq_svd(a, b, rcond=None, threshold=None):
+def lstsq_svd(
+    a: npt.ArrayLike, b: npt.ArrayLike, rcond: float | None = None, threshold: float | None = None
+) -> LeastSquaresSolution:
     """Least squares ``min |A x - b|`` by singular value decomposition (Eq. B.16).
 
-    ``a`` is (..., m, n) with any m, n; ``b`` is (..., m) or (..., m, k).
     Singular values ``w`` below the cut-off are zeroed before
-    back-substitution, as B.1.2 asks the user to do: the cut-off is
-    ``threshold`` if given (absolute), else ``rcond * max(w)`` with ``rcond``
-    defaulting to ``max(m, n) * eps``.  Returns the minimum-norm solution
-    among those the kept singular values allow.
+    back-substitution, as B.1.2 asks the user to do, so the result is the
+    minimum-norm solution among those the kept singular values allow.
+
+    Parameters
+    ----------
+    a : (..., m, n) array_like
+        Matrices of any shape.
+    b : (..., m) or (..., m, k) array_like
+        One right-hand side per matrix, or k of them as columns.
+    rcond : float, optional
+        Relative cut-off: singular values up to ``rcond * max(w)`` are
+        dropped.  Defaults to ``max(m, n) * eps``.
+    threshold : float, optional
+        Absolute cut-off instead of ``rcond``.
+
+    Returns
+    -------
+    LeastSquaresSolution
+        ``x`` (..., n) or (..., n, k), all ``singular_values``, the ``rank``
+        kept and the ``residual`` norm.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``b`` has not ``m`` rows, an input holds NaN or infinity, both
+        ``rcond`` and ``threshold`` are given, or either is negative.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import maths
+    >>> line = maths.lstsq_svd([[1, 0], [1, 1], [1, 2]], [1, 3, 5])
+    >>> np.round(line.x, 6).tolist(), int(line.rank), round(float(line.residual), 6)
+    ([1.0, 2.0], 2, 0.0)
     """
     a = as_float_array(a, "a", trailing=(None, None))
     m, n = a.shape[-2:]
@@ -380,14 +598,38 @@ def lstsq_svd(a, b, rcond=None, threshold=None):
     return LeastSquaresSolution(x=x, singular_values=w, rank=keep.sum(axis=-1), residual=residual)
 
 
-def nearest_rotation(m):
+def nearest_rotation(m: npt.ArrayLike) -> np.ndarray:
     """The rotation matrix closest to ``m`` in the Frobenius norm, by SVD (Eq. B.16).
 
     With ``m = U W V^T`` it is ``U D V^T``, ``D = diag(1, 1, det(U V^T))`` so
     the result is a proper rotation (det +1) even when ``m`` reflects.  This
     strips scale and shear from a transform's 3x3 part and snaps a noisy
-    estimate (as in camera calibration) to a rotation.  ``m`` is (..., 3, 3)
-    or (..., 4, 4) (its upper-left 3x3 is used).
+    estimate (as in camera calibration) to a rotation.
+
+    Parameters
+    ----------
+    m : (..., 3, 3) or (..., 4, 4) array_like
+        Matrices; of a 4x4 only the upper-left 3x3 is used.
+
+    Returns
+    -------
+    (..., 3, 3) ndarray
+        Rotation matrices.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``m`` is not (..., 3, 3) or (..., 4, 4) or holds NaN or infinity.
+    SingularMatrixError
+        If a matrix has rank below 3, so that no rotation is defined.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import maths
+    >>> scaled_quarter_turn = [[0, -2, 0], [2, 0, 0], [0, 0, 2]]
+    >>> np.round(maths.nearest_rotation(scaled_quarter_turn), 6).tolist()
+    [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
     """
     m = as_float_array(m, "m", trailing=(None, None))
     if m.shape[-2:] not in ((3, 3), (4, 4)):

@@ -12,6 +12,7 @@ meaning and raises :class:`DegenerateGeometryError`.
 """
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import as_float_array, cross3, describe, first_index, row_blocks, unit_vectors, vector_norm
 from ..errors import DegenerateGeometryError, InvalidInputError
@@ -64,39 +65,155 @@ def _conjugate(q):
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def multiply(q1, q2):
-    """Hamilton product ``q1 q2`` (Eq. B.45).
+def multiply(q1: npt.ArrayLike, q2: npt.ArrayLike) -> np.ndarray:
+    """Hamilton product ``q1 q2`` of two quaternions (Eq. B.45).
 
     ``[s1, v1][s2, v2] = [s1 s2 - v1.v2, s1 v2 + s2 v1 + v1 x v2]``.  The
     product is associative (Eq. B.46) but not commutative (Eq. B.47); as a
     rotation ``q1 q2`` applies ``q2`` first, then ``q1`` (Eq. B.55).
+
+    Parameters
+    ----------
+    q1, q2 : (..., 4) array_like
+        Quaternions ``(w, x, y, z)``, unit or not; their leading dimensions
+        broadcast against each other.
+
+    Returns
+    -------
+    (..., 4) ndarray
+        The products ``(w, x, y, z)``, of the broadcast leading shape.
+
+    Raises
+    ------
+    InvalidInputError
+        If a last axis is not of length 4 or an entry is NaN or infinite.
+
+    Examples
+    --------
+    >>> from animtools.maths import quaternions
+    >>> i, j = [0, 1, 0, 0], [0, 0, 1, 0]
+    >>> quaternions.multiply(i, j).tolist()
+    [0.0, 0.0, 0.0, 1.0]
+    >>> quaternions.multiply(j, i).tolist()
+    [0.0, 0.0, 0.0, -1.0]
     """
     return _multiply(_quat(q1, "q1"), _quat(q2, "q2"))
 
 
-def conjugate(q):
-    """Conjugate ``[s, -v]``: the inverse of a unit quaternion (Eq. B.50)."""
+def conjugate(q: npt.ArrayLike) -> np.ndarray:
+    """Conjugate ``[s, -v]``: the inverse of a unit quaternion (Eq. B.50).
+
+    Parameters
+    ----------
+    q : (..., 4) array_like
+        Quaternions ``(w, x, y, z)``.
+
+    Returns
+    -------
+    (..., 4) ndarray
+        ``q`` with its vector part ``(x, y, z)`` negated.
+
+    Raises
+    ------
+    InvalidInputError
+        If the last axis is not of length 4 or an entry is NaN or infinite.
+
+    Examples
+    --------
+    >>> from animtools.maths import quaternions
+    >>> quaternions.conjugate([1, 2, 3, 4]).tolist()
+    [1.0, -2.0, -3.0, -4.0]
+    """
     return _conjugate(_quat(q, "q"))
 
 
-def norm(q):
-    """Magnitude ``sqrt(s^2 + x^2 + y^2 + z^2)`` (Eq. B.48), shape ``(...)``."""
+def norm(q: npt.ArrayLike) -> np.ndarray:
+    """Magnitude ``sqrt(s^2 + x^2 + y^2 + z^2)`` of quaternions (Eq. B.48).
+
+    Computed without overflow or underflow for very large or small entries.
+
+    Parameters
+    ----------
+    q : (..., 4) array_like
+        Quaternions ``(w, x, y, z)``.
+
+    Returns
+    -------
+    (...) ndarray
+        One non-negative norm per quaternion.
+
+    Raises
+    ------
+    InvalidInputError
+        If the last axis is not of length 4 or an entry is NaN or infinite.
+
+    Examples
+    --------
+    >>> from animtools.maths import quaternions
+    >>> float(quaternions.norm([1, 2, 2, 4]))
+    5.0
+    """
     return vector_norm(_quat(q, "q"))
 
 
-def normalize(q):
+def normalize(q: npt.ArrayLike) -> np.ndarray:
     """Unit quaternion ``q / ||q||`` (Eq. B.52).
 
-    Raises :class:`DegenerateGeometryError` for a zero quaternion.
+    Parameters
+    ----------
+    q : (..., 4) array_like
+        Non-zero quaternions ``(w, x, y, z)``.
+
+    Returns
+    -------
+    (..., 4) ndarray
+        Unit quaternions, each the same rotation as its input.
+
+    Raises
+    ------
+    InvalidInputError
+        If the last axis is not of length 4 or an entry is NaN or infinite.
+    DegenerateGeometryError
+        If a quaternion is zero.
+
+    Examples
+    --------
+    >>> from animtools.maths import quaternions
+    >>> quaternions.normalize([0, 0, 0, 2]).tolist()
+    [0.0, 0.0, 0.0, 1.0]
     """
     return unit_vectors(_quat(q, "q"), "q")
 
 
-def inverse(q):
+def inverse(q: npt.ArrayLike) -> np.ndarray:
     """Multiplicative inverse ``(1/||q||)^2 [s, -v]`` (Eq. B.50).
 
     ``q q^-1 = q^-1 q = [1, (0, 0, 0)]`` for any non-zero ``q``, unit or not.
-    Raises :class:`DegenerateGeometryError` for a zero quaternion.
+
+    Parameters
+    ----------
+    q : (..., 4) array_like
+        Non-zero quaternions ``(w, x, y, z)``.
+
+    Returns
+    -------
+    (..., 4) ndarray
+        The inverses; for unit quaternions, the conjugates.
+
+    Raises
+    ------
+    InvalidInputError
+        If the last axis is not of length 4 or an entry is NaN or infinite.
+    DegenerateGeometryError
+        If a quaternion is zero.
+
+    Examples
+    --------
+    >>> from animtools.maths import quaternions
+    >>> quaternions.inverse([1, 1, 1, 1]).tolist()
+    [0.25, -0.25, -0.25, -0.25]
+    >>> quaternions.multiply([1, 1, 1, 1], [0.25, -0.25, -0.25, -0.25]).tolist()
+    [1.0, 0.0, 0.0, 0.0]
     """
     q = _quat(q, "q")
     unit = unit_vectors(q, "q")
@@ -105,21 +222,72 @@ def inverse(q):
     return _conjugate(unit) / norm(q)[..., None]
 
 
-def dot(q1, q2):
-    """Four-dimensional dot product ``s1 s2 + v1.v2`` (used in Eq. B.52a)."""
+def dot(q1: npt.ArrayLike, q2: npt.ArrayLike) -> np.ndarray:
+    """Four-dimensional dot product ``s1 s2 + v1.v2`` (used in Eq. B.52a).
+
+    Parameters
+    ----------
+    q1, q2 : (..., 4) array_like
+        Quaternions ``(w, x, y, z)``; their leading dimensions broadcast.
+
+    Returns
+    -------
+    (...) ndarray
+        One dot product per pair; for unit quaternions, the cosine of half
+        the angle between the rotations (up to sign, Eq. B.58).
+
+    Raises
+    ------
+    InvalidInputError
+        If a last axis is not of length 4 or an entry is NaN or infinite.
+
+    Examples
+    --------
+    >>> from animtools.maths import quaternions
+    >>> float(quaternions.dot([1, 0, 0, 0], [0.5, 0.5, 0.5, 0.5]))
+    0.5
+    """
     return np.sum(_quat(q1, "q1") * _quat(q2, "q2"), axis=-1)
 
 
-def rotate_vectors(q, v):
-    """Rotate vectors ``v`` (..., 3) by quaternions ``q`` (..., 4) (Eq. B.54).
+def rotate_vectors(q: npt.ArrayLike, v: npt.ArrayLike) -> np.ndarray:
+    """Rotate vectors ``v`` by quaternions ``q`` (Eq. B.54).
 
     Equals ``v' = q [0, v] q^-1`` (Eqs. B.53-B.54), evaluated in the
     expanded form ``v' = v + s t + u x t`` with ``u`` the vector part of the
     normalised ``q`` and ``t = 2 u x v``: two cross products instead of two
     full Hamilton products.  ``q`` is normalised first, which leaves
-    ``q v q^-1`` unchanged; a zero ``q`` raises
-    :class:`DegenerateGeometryError`.  ``q`` and ``v`` broadcast against each
-    other over their leading dimensions.
+    ``q v q^-1`` unchanged.
+
+    Parameters
+    ----------
+    q : (..., 4) array_like
+        Non-zero quaternions ``(w, x, y, z)``.
+    v : (..., 3) array_like
+        Vectors to rotate; the leading dimensions of ``q`` and ``v``
+        broadcast against each other.
+
+    Returns
+    -------
+    (..., 3) ndarray
+        The rotated vectors, of the broadcast leading shape.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``q`` is not (..., 4) or ``v`` not (..., 3), or an entry is NaN
+        or infinite.
+    DegenerateGeometryError
+        If a quaternion is zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools.maths import quaternions
+    >>> quarter_z = quaternions.from_axis_angle([0, 0, 1], np.pi / 2)
+    >>> rotated = quaternions.rotate_vectors(quarter_z, [[1, 0, 0], [0, 0, 1]])
+    >>> np.round(rotated, 6).tolist()
+    [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
     """
     q = unit_vectors(_quat(q, "q"), "q")
     v = as_float_array(v, "v", trailing=(3,))
@@ -128,12 +296,37 @@ def rotate_vectors(q, v):
     return v + s * t + cross3(u, t)
 
 
-def from_axis_angle(axis, angle):
-    """Unit quaternion ``[cos(theta/2), sin(theta/2) a]`` (Eq. B.57).
+def from_axis_angle(axis: npt.ArrayLike, angle: npt.ArrayLike) -> np.ndarray:
+    """Unit quaternion ``[cos(theta/2), sin(theta/2) a]`` of an axis and angle (Eq. B.57).
 
-    ``axis`` (..., 3) is normalised first (a zero axis raises
-    :class:`DegenerateGeometryError`); ``angle`` (...) is in radians, right
-    handed about the axis.  The two broadcast against each other.
+    Parameters
+    ----------
+    axis : (..., 3) array_like
+        Rotation axes, normalised here, so any non-zero length will do.
+    angle : float or (...) array_like
+        Angles in radians, right handed about the axis; ``axis`` and
+        ``angle`` broadcast against each other.
+
+    Returns
+    -------
+    (..., 4) ndarray
+        Unit quaternions ``(w, x, y, z)``, of the broadcast leading shape.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``axis`` is not (..., 3) or an entry is NaN or infinite.
+    DegenerateGeometryError
+        If an axis is zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools.maths import quaternions
+    >>> np.round(quaternions.from_axis_angle([0, 0, 2], np.pi), 6).tolist()
+    [0.0, 0.0, 0.0, 1.0]
+    >>> quaternions.from_axis_angle([0, 0, 1], [0.0, 0.5, 1.0]).shape
+    (3, 4)
     """
     axis = unit_vectors(as_float_array(axis, "axis", trailing=(3,)), "axis")
     half = 0.5 * as_float_array(angle, "angle")[..., None]
@@ -144,15 +337,42 @@ def from_axis_angle(axis, angle):
     )
 
 
-def to_axis_angle(q):
+def to_axis_angle(q: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Axis and angle of the rotation ``q`` (inverse of Eq. B.57).
 
-    Returns ``(axis, angle)``: unit axes (..., 3) and angles (...) in
-    ``[0, pi]``, taking ``q`` or ``-q`` (Eq. B.58), whichever has ``s >= 0``.
-    The angle is ``2 atan2(|v|, s)``, accurate near 0 and near pi where
-    ``acos(s)`` is not.  A rotation by 0 has no axis; by convention it is
-    reported as ``(1, 0, 0)`` with angle 0.  At angle pi, ``a`` and ``-a``
-    are the same rotation and either may be returned.
+    Of ``q`` and ``-q`` (the same rotation, Eq. B.58) the one with
+    ``s >= 0`` is used, so angles lie in ``[0, pi]``.  The angle is
+    ``2 atan2(|v|, s)``, accurate near 0 and near pi where ``acos(s)`` is
+    not.  A rotation by 0 has no axis; by convention it is reported as
+    ``(1, 0, 0)`` with angle 0.  At angle pi, ``a`` and ``-a`` are the same
+    rotation and either may be returned.
+
+    Parameters
+    ----------
+    q : (..., 4) array_like
+        Non-zero quaternions ``(w, x, y, z)``; they are normalised first.
+
+    Returns
+    -------
+    axis : (..., 3) ndarray
+        Unit rotation axes.
+    angle : (...) ndarray
+        Angles in radians, in ``[0, pi]``.
+
+    Raises
+    ------
+    InvalidInputError
+        If the last axis is not of length 4 or an entry is NaN or infinite.
+    DegenerateGeometryError
+        If a quaternion is zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools.maths import quaternions
+    >>> axis, angle = quaternions.to_axis_angle([0.5, 0.5, 0.5, 0.5])
+    >>> np.round(axis, 6).tolist(), round(float(angle), 6)
+    ([0.57735, 0.57735, 0.57735], 2.094395)
     """
     q = unit_vectors(_quat(q, "q"), "q")
     q = np.where(q[..., :1] < 0.0, -q, q)
@@ -167,12 +387,37 @@ def to_axis_angle(q):
     return axis, angle
 
 
-def to_matrix(q):
-    """3x3 rotation matrix of ``q`` (Eq. B.59), shape (..., 3, 3).
+def to_matrix(q: npt.ArrayLike) -> np.ndarray:
+    """3x3 rotation matrix of a quaternion (Eq. B.59).
 
-    ``q`` is normalised first because Eq. B.59 assumes a unit quaternion; a
-    zero quaternion raises :class:`DegenerateGeometryError`.  The matrix
-    acts on column vectors: ``to_matrix(q) @ v == rotate_vectors(q, v)``.
+    ``q`` is normalised first because Eq. B.59 assumes a unit quaternion.
+    The matrix acts on column vectors:
+    ``to_matrix(q) @ v == rotate_vectors(q, v)``.
+
+    Parameters
+    ----------
+    q : (..., 4) array_like
+        Non-zero quaternions ``(w, x, y, z)``.
+
+    Returns
+    -------
+    (..., 3, 3) ndarray
+        Rotation matrices.
+
+    Raises
+    ------
+    InvalidInputError
+        If the last axis is not of length 4 or an entry is NaN or infinite.
+    DegenerateGeometryError
+        If a quaternion is zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools.maths import quaternions
+    >>> quarter_z = quaternions.from_axis_angle([0, 0, 1], np.pi / 2)
+    >>> np.round(quaternions.to_matrix(quarter_z), 6).tolist()
+    [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
     """
     q = unit_vectors(_quat(q, "q"), "q")
     s, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
@@ -187,10 +432,9 @@ def to_matrix(q):
     return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
 
 
-def from_matrix(m, tolerance=1e-6):
+def from_matrix(m: npt.ArrayLike, tolerance: float = 1e-6) -> np.ndarray:
     """Unit quaternion of a rotation matrix (Eqs. B.60-B.62, corrected).
 
-    ``m`` is (..., 3, 3), or (..., 4, 4) of which the upper-left 3x3 is used.
     Following the errata, the diagonal of Eq. B.59 gives
 
         4 s^2 = 1 + m00 + m11 + m22        4 x^2 = 1 + m00 - m11 - m22
@@ -201,11 +445,36 @@ def from_matrix(m, tolerance=1e-6):
     ``4xz = m02 + m20``, ``4yz = m12 + m21``.  Shepperd's method takes the
     square root only of the largest of the four squares (at least 1/4) and
     divides the products by it, so no component is found by dividing by a
-    small number and signs come out consistent.  The result is normalised
-    and has ``w >= 0``.
+    small number and signs come out consistent.
 
-    Raises :class:`InvalidInputError` unless ``m`` is a rotation within
-    ``tolerance``: ``max |m^T m - I| <= tolerance`` and ``det m > 0``.
+    Parameters
+    ----------
+    m : (..., 3, 3) or (..., 4, 4) array_like
+        Rotation matrices acting on column vectors; of a 4x4 only the
+        upper-left 3x3 is used.
+    tolerance : float, optional
+        How far ``m`` may be from a rotation: ``max |m^T m - I|`` must not
+        exceed it, and ``det m`` must be positive.
+
+    Returns
+    -------
+    (..., 4) ndarray
+        Unit quaternions ``(w, x, y, z)`` with ``w >= 0``.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``m`` is not (..., 3, 3) or (..., 4, 4), holds NaN or infinity, or
+        is not a rotation within ``tolerance`` (the message gives the first
+        index).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools.maths import quaternions
+    >>> quarter_z = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]
+    >>> np.round(quaternions.from_matrix(quarter_z), 6).tolist()
+    [0.707107, 0.0, 0.0, 0.707107]
     """
     m = as_float_array(m, "m", trailing=(None, None))
     if m.shape[-2:] == (4, 4):
@@ -265,26 +534,76 @@ def _shepperd(entries, tolerance):
     return np.where(q[:, :1] < 0.0, -q, q), bad
 
 
-def double(p, q):
+def double(p: npt.ArrayLike, q: npt.ArrayLike) -> np.ndarray:
     """Rotation ``r`` with ``q`` half-way between ``p`` and ``r`` (Eq. B.52a).
 
     ``r = 2 (p.q) q - p`` reflects ``p`` through ``q`` on the unit sphere of
     quaternions, so ``slerp(p, r, 0.5, shortest_path=False) == q`` whenever
     ``p.q >= 0``.  ``p`` and ``q`` are normalised first, since the formula
-    holds only for unit quaternions; the result is then a unit quaternion.
+    holds only for unit quaternions.
+
+    Parameters
+    ----------
+    p, q : (..., 4) array_like
+        Non-zero quaternions ``(w, x, y, z)``; their leading dimensions
+        broadcast.
+
+    Returns
+    -------
+    (..., 4) ndarray
+        Unit quaternions ``r``.
+
+    Raises
+    ------
+    InvalidInputError
+        If a last axis is not of length 4 or an entry is NaN or infinite.
+    DegenerateGeometryError
+        If a quaternion is zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools.maths import quaternions
+    >>> eighth_z = quaternions.from_axis_angle([0, 0, 1], np.pi / 4)
+    >>> quarter_z = quaternions.double(quaternions.IDENTITY, eighth_z)
+    >>> np.round(quarter_z, 6).tolist()
+    [0.707107, 0.0, 0.0, 0.707107]
     """
     p = unit_vectors(_quat(p, "p"), "p")
     q = unit_vectors(_quat(q, "q"), "q")
     return 2.0 * np.sum(p * q, axis=-1, keepdims=True) * q - p
 
 
-def canonical(q):
+def canonical(q: npt.ArrayLike) -> np.ndarray:
     """Representative of ``{q, -q}`` (Eq. B.58) with ``s >= 0``.
 
     If ``s == 0`` the first non-zero component decides the sign, so that
     ``canonical(q)`` and ``canonical(-q)`` are the same array bit for bit
-    (negative zeros are cleared).  The magnitude is left unchanged; a zero
-    quaternion is returned as zeros.
+    (negative zeros are cleared).  The magnitude is left unchanged.
+
+    Parameters
+    ----------
+    q : (..., 4) array_like
+        Quaternions ``(w, x, y, z)``, unit or not.
+
+    Returns
+    -------
+    (..., 4) ndarray
+        ``q`` or ``-q``, whichever has its first non-zero component
+        positive; a zero quaternion is returned as zeros.
+
+    Raises
+    ------
+    InvalidInputError
+        If the last axis is not of length 4 or an entry is NaN or infinite.
+
+    Examples
+    --------
+    >>> from animtools.maths import quaternions
+    >>> quaternions.canonical([-1, 0, 0, 0]).tolist()
+    [1.0, 0.0, 0.0, 0.0]
+    >>> quaternions.canonical([0, -1, 2, 0]).tolist()
+    [0.0, 1.0, -2.0, 0.0]
     """
     q = _quat(q, "q")
     first = np.argmax(q != 0.0, axis=-1)
@@ -292,38 +611,113 @@ def canonical(q):
     return np.where(leading < 0.0, -q, q) + 0.0
 
 
-def hemisphere_of(q, reference):
+def hemisphere_of(q: npt.ArrayLike, reference: npt.ArrayLike) -> np.ndarray:
     """``q`` or ``-q`` (the same rotation, Eq. B.58), whichever has ``q.reference >= 0``.
 
     Interpolating from ``reference`` to the result turns the short way;
     to its negation, the long way.
+
+    Parameters
+    ----------
+    q : (..., 4) array_like
+        Quaternions ``(w, x, y, z)``.
+    reference : (..., 4) array_like
+        Quaternions whose hemisphere to pick; broadcasts against ``q``.
+
+    Returns
+    -------
+    (..., 4) ndarray
+        ``q`` or ``-q``, unchanged in magnitude.
+
+    Raises
+    ------
+    InvalidInputError
+        If a last axis is not of length 4 or an entry is NaN or infinite.
+
+    Examples
+    --------
+    >>> from animtools.maths import quaternions
+    >>> quaternions.hemisphere_of([-0.5, 0.5, 0.5, -0.5], quaternions.IDENTITY).tolist()
+    [0.5, -0.5, -0.5, 0.5]
     """
     q = _quat(q, "q")
     reference = _quat(reference, "reference")
     return np.where(np.sum(q * reference, axis=-1, keepdims=True) < 0.0, -q, q)
 
 
-def same_rotation(q1, q2, atol=1e-12):
+def same_rotation(q1: npt.ArrayLike, q2: npt.ArrayLike, atol: float = 1e-12) -> np.ndarray:
     """Whether ``q1`` and ``q2`` represent the same rotation (Eq. B.58).
 
     Both are normalised; they are the same rotation if every component of
     ``q1 - q2`` or every component of ``q1 + q2`` is within ``atol``.
-    Returns a boolean array of the broadcast leading shape.  A zero
-    quaternion raises :class:`DegenerateGeometryError`.
+
+    Parameters
+    ----------
+    q1, q2 : (..., 4) array_like
+        Non-zero quaternions ``(w, x, y, z)``; their leading dimensions
+        broadcast.
+    atol : float, optional
+        Absolute tolerance on each component of the unit quaternions.
+
+    Returns
+    -------
+    (...) ndarray of bool
+        One answer per pair, of the broadcast leading shape.
+
+    Raises
+    ------
+    InvalidInputError
+        If a last axis is not of length 4 or an entry is NaN or infinite.
+    DegenerateGeometryError
+        If a quaternion is zero.
+
+    Examples
+    --------
+    >>> from animtools.maths import quaternions
+    >>> q = quaternions.from_axis_angle([1, 0, 0], 1.0)
+    >>> bool(quaternions.same_rotation(q, -2 * q))
+    True
+    >>> bool(quaternions.same_rotation(q, quaternions.conjugate(q)))
+    False
     """
     a = unit_vectors(_quat(q1, "q1"), "q1")
     b = unit_vectors(_quat(q2, "q2"), "q2")
     return np.all(np.abs(a - b) <= atol, axis=-1) | np.all(np.abs(a + b) <= atol, axis=-1)
 
 
-def angle_between(q1, q2):
+def angle_between(q1: npt.ArrayLike, q2: npt.ArrayLike) -> np.ndarray:
     """Angle of the rotation ``q1^-1 q2`` (Eqs. B.45, B.50), in ``[0, pi]``.
 
     This is the smallest angle that turns orientation ``q1`` into ``q2``;
     ``q`` and ``-q`` give the same answer.  It is computed as
     ``2 atan2(|v|, |s|)`` of the relative quaternion, which keeps full
     precision for tiny angles where ``2 acos(|q1.q2|)`` loses half the
-    digits.  Both inputs are normalised first.
+    digits.
+
+    Parameters
+    ----------
+    q1, q2 : (..., 4) array_like
+        Non-zero quaternions ``(w, x, y, z)``, normalised first; their
+        leading dimensions broadcast.
+
+    Returns
+    -------
+    (...) ndarray
+        Angles in radians.
+
+    Raises
+    ------
+    InvalidInputError
+        If a last axis is not of length 4 or an entry is NaN or infinite.
+    DegenerateGeometryError
+        If a quaternion is zero.
+
+    Examples
+    --------
+    >>> from animtools.maths import quaternions
+    >>> turned = quaternions.from_axis_angle([0, 1, 0], 0.25)
+    >>> round(float(quaternions.angle_between(quaternions.IDENTITY, -turned)), 6)
+    0.25
     """
     a = unit_vectors(_quat(q1, "q1"), "q1")
     b = unit_vectors(_quat(q2, "q2"), "q2")
@@ -331,26 +725,52 @@ def angle_between(q1, q2):
     return 2.0 * np.arctan2(vector_norm(relative[..., 1:]), np.abs(relative[..., 0]))
 
 
-def slerp(q1, q2, t, shortest_path=True):
+def slerp(q1: npt.ArrayLike, q2: npt.ArrayLike, t: npt.ArrayLike, shortest_path: bool = True) -> np.ndarray:
     """Spherical linear interpolation from ``q1`` (t=0) to ``q2`` (t=1).
 
     Slerp is Chapter 3.1's; Appendix B supplies its pieces: the dot product
     of Eq. B.52a, normalisation (Eq. B.52) and the double cover (Eq. B.58).
-
     ``slerp = (sin((1-t) w) q1 + sin(t w) q2) / sin(w)`` with ``w`` the
     four-dimensional angle between the normalised inputs (computed as
-    ``2 atan2(|q1 - q2|, |q1 + q2|)``, accurate at every angle).  The result
-    moves at constant angular speed along the great arc.  Below an angle of
-    1e-9 the normalised linear interpolation is used instead; the two agree
-    to rounding there and lerp has no 0/0.
+    ``2 atan2(|q1 - q2|, |q1 + q2|)``, accurate at every angle), so the
+    result moves at constant angular speed along the great arc.  Below an
+    angle of 1e-9 the normalised linear interpolation is used instead; the
+    two agree to rounding there and lerp has no 0/0.
 
-    With ``shortest_path`` (the default) ``q2`` is first replaced by ``-q2``
-    when ``q1.q2 < 0`` (the same rotation, Eq. B.58), so the path turns by at
-    most pi.  Without it, interpolating between antipodal quaternions has no
-    defined great arc and raises :class:`DegenerateGeometryError`.
+    Parameters
+    ----------
+    q1, q2 : (..., 4) array_like
+        Non-zero quaternions ``(w, x, y, z)``, normalised first.
+    t : float or (...) array_like
+        Interpolation parameters; values outside [0, 1] extrapolate.
+        ``q1``, ``q2`` and ``t`` broadcast against each other.
+    shortest_path : bool, optional
+        Replace ``q2`` by ``-q2`` (the same rotation, Eq. B.58) where
+        ``q1.q2 < 0``, so the path turns by at most pi.
 
-    ``t`` may lie outside [0, 1] (extrapolation).  ``q1``, ``q2`` (..., 4) and
-    ``t`` (...) broadcast; the result has shape ``broadcast + (4,)``.
+    Returns
+    -------
+    (..., 4) ndarray
+        Unit quaternions of shape ``broadcast + (4,)``.
+
+    Raises
+    ------
+    InvalidInputError
+        If a last axis is not of length 4 or an entry is NaN or infinite.
+    DegenerateGeometryError
+        If a quaternion is zero, or without ``shortest_path`` the inputs are
+        antipodal (no defined great arc).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools.maths import quaternions
+    >>> quarter_z = quaternions.from_axis_angle([0, 0, 1], np.pi / 2)
+    >>> halfway = quaternions.slerp(quaternions.IDENTITY, quarter_z, 0.5)
+    >>> np.round(halfway, 6).tolist()
+    [0.92388, 0.0, 0.0, 0.382683]
+    >>> quaternions.slerp(quaternions.IDENTITY, quarter_z, [0.0, 0.25, 1.0]).shape
+    (3, 4)
     """
     a = unit_vectors(_quat(q1, "q1"), "q1")
     b = unit_vectors(_quat(q2, "q2"), "q2")
@@ -376,12 +796,50 @@ def slerp(q1, q2, t, shortest_path=True):
     return result / np.sqrt(np.sum(result * result, axis=-1, keepdims=True))
 
 
-def turn(start, end, t, long_way=False):
+def turn(
+    start: npt.ArrayLike, end: npt.ArrayLike, t: npt.ArrayLike, long_way: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """Rotations turning from ``start`` to ``end`` at constant angular speed, and the angle turned.
 
     The short way unless ``long_way``: q and -q are one rotation
     (Eq. B.58), and which of the two ``end`` is taken decides the direction
-    round.  ``t`` in [0, 1] runs from start to end.
+    round.
+
+    Parameters
+    ----------
+    start, end : (..., 4) array_like
+        Non-zero quaternions ``(w, x, y, z)``, normalised first.
+    t : float or (...) array_like
+        Parameters in [0, 1] running from ``start`` to ``end``; broadcasts
+        against the quaternions' leading dimensions.
+    long_way : bool, optional
+        Turn the other way round, through ``2 pi`` minus the short angle.
+
+    Returns
+    -------
+    rotations : (..., 4) ndarray
+        Unit quaternions along the turn at each ``t``.
+    angle : (...) ndarray
+        The whole angle turned from ``start`` to ``end``, in radians.
+
+    Raises
+    ------
+    InvalidInputError
+        If a last axis is not of length 4 or an entry is NaN or infinite.
+    DegenerateGeometryError
+        If a quaternion is zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools.maths import quaternions
+    >>> quarter_z = quaternions.from_axis_angle([0, 0, 1], np.pi / 2)
+    >>> rotations, angle = quaternions.turn(quaternions.IDENTITY, quarter_z, [0.0, 0.5, 1.0])
+    >>> rotations.shape, round(float(angle), 6)
+    ((3, 4), 1.570796)
+    >>> _, angle = quaternions.turn(quaternions.IDENTITY, quarter_z, 0.5, long_way=True)
+    >>> round(float(angle), 6)
+    4.712389
     """
     start = unit_vectors(_quat(start, "start"), "start")
     end = hemisphere_of(unit_vectors(_quat(end, "end"), "end"), start)
