@@ -21,17 +21,17 @@ Kochanek-Bartels (tension, continuity, bias) splines of rotation keys
 ---------------------------------------------------------------------
 ``QuaternionTCB``, ``exp``, ``log``
 
-Arc length by Gauss-Legendre quadrature (Parent, Appendix B.8.1) and retiming a curve by distance travelled
------------------------------------------------------------------------------------------------------------
+Arc length by Gauss-Legendre quadrature (B.8.1) and retiming by distance
+------------------------------------------------------------------------
 ``ArcLengthTable``, ``gauss_legendre``, ``integrate``, ``retime``,
 ``segment_length``
 
-Ease-in / ease-out retimings (Parent Ch
----------------------------------------
+Ease-in / ease-out retimings (Parent Ch. 3)
+-------------------------------------------
 ``parabolic_ease``, ``sine_ease``
 
-Motion along spline paths: the curve through points, travel at a chosen speed, and orientations that follow the tangent (B.5, B.8.1)
-------------------------------------------------------------------------------------------------------------------------------------
+Motion along spline paths: travel at a chosen speed, orientations along the tangent
+-----------------------------------------------------------------------------------
 ``arc_length_table``, ``follow_rotations``, ``PATH_KINDS``, ``path_spline``,
 ``travel``
 """

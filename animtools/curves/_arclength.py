@@ -22,8 +22,10 @@ routine here evaluates it once per step for all the points it needs.
 
 import functools
 import operator
+from collections.abc import Callable
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import as_float_array, describe, first_index, in_unit_interval, vector_norm
 from ._easing import parabolic_ease, sine_ease
@@ -33,10 +35,8 @@ __all__ = [
     "ArcLengthTable",
     "gauss_legendre",
     "integrate",
-    "parabolic_ease",
     "retime",
     "segment_length",
-    "sine_ease",
 ]
 
 _EPS = np.finfo(np.float64).eps
@@ -145,18 +145,44 @@ def _unit_rule(n):
     return abscissas, weights
 
 
-def gauss_legendre(n, a=-1.0, b=1.0):
+def gauss_legendre(n: int, a: npt.ArrayLike = -1.0, b: npt.ArrayLike = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """Abscissas and weights of the n-point Gauss-Legendre rule on [a, b] (Fig. B.56).
 
     The rule integrates polynomials of degree up to 2n - 1 exactly
-    (Eq. B.149 with W(x) = 1).  ``a`` and ``b`` broadcast; the result is a
-    pair of fresh arrays of shape ``broadcast(a, b).shape + (n,)``, abscissas
-    ascending when a < b.  With b < a the weights are negative, so sums over
-    them give the oriented integral.
+    (Eq. B.149 with W(x) = 1).  The rule on [-1, 1] is computed once per n
+    and cached; its cost grows as n^2, which is nothing for the orders
+    quadrature uses (n up to a few hundred).
 
-    The rule on [-1, 1] is computed once per n and cached; its cost grows as
-    n^2, which is nothing for the orders quadrature uses (n up to a few
-    hundred).
+    Parameters
+    ----------
+    n : int
+        Number of points, at least 1.
+    a, b : float or array_like, optional
+        Interval ends, broadcasting against each other; [-1, 1] by default.
+        With b < a the weights are negative, so sums over them give the
+        oriented integral.
+
+    Returns
+    -------
+    abscissas : (..., n) ndarray
+        Fresh array of shape ``broadcast(a, b).shape + (n,)``, ascending
+        when a < b.
+    weights : (..., n) ndarray
+        The matching weights, same shape.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``n`` is not a positive integer, or ``a`` and ``b`` are not
+        finite or do not broadcast.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import curves
+    >>> x, w = curves.gauss_legendre(2, 0.0, 1.0)
+    >>> np.round(x, 6).tolist(), np.round(w, 6).tolist()
+    ([0.211325, 0.788675], [0.5, 0.5])
     """
     n = _positive_int(n, "n")
     a = as_float_array(a, "a")
@@ -173,15 +199,46 @@ def gauss_legendre(n, a=-1.0, b=1.0):
     return centre + half_width * t, half_width * w
 
 
-def integrate(f, a, b, n=10):
+def integrate(f: Callable[[np.ndarray], npt.ArrayLike], a: npt.ArrayLike, b: npt.ArrayLike,
+              n: int = 10) -> np.ndarray | float:
     """Gauss-Legendre quadrature of ``f`` over [a, b] (Eq. B.149).
 
-    ``f`` is vectorised: it receives an array of abscissas of shape
-    ``broadcast(a, b).shape + (n,)`` and returns values of that shape, or of
-    that shape followed by trailing dimensions for a vector- or
-    matrix-valued integrand.  The result has shape
-    ``broadcast(a, b).shape + trailing``: one integral per interval.
     Exact for polynomials of degree up to 2n - 1.
+
+    Parameters
+    ----------
+    f : callable
+        Vectorised integrand: it receives an array of abscissas of shape
+        ``broadcast(a, b).shape + (n,)`` and returns values of that shape,
+        or of that shape followed by trailing dimensions for a vector- or
+        matrix-valued integrand.
+    a, b : float or array_like
+        Interval ends, broadcasting against each other: one integral per
+        interval.
+    n : int, optional
+        Number of quadrature points per interval.
+
+    Returns
+    -------
+    float or ndarray
+        The integrals, shape ``broadcast(a, b).shape + trailing`` (a numpy
+        float for a single scalar integral).
+
+    Raises
+    ------
+    InvalidInputError
+        If ``f`` is not callable or returns values of the wrong shape, or
+        ``n``, ``a`` or ``b`` are invalid (see :func:`gauss_legendre`).
+
+    Examples
+    --------
+    Two points integrate a cubic exactly, over one interval or several.
+
+    >>> from animtools import curves
+    >>> round(float(curves.integrate(lambda x: x ** 3, 0.0, 2.0, n=2)), 6)
+    4.0
+    >>> [round(float(v), 6) for v in curves.integrate(lambda x: x ** 2, [0.0, 3.0], 6.0, n=2)]
+    [72.0, 63.0]
     """
     if not callable(f):
         raise InvalidInputError(f"f must be callable, got {type(f).__name__}")
@@ -196,14 +253,47 @@ def integrate(f, a, b, n=10):
     return np.sum(w * values, axis=x.ndim - 1)[()]
 
 
-def segment_length(velocity, u0, u1, n=10):
+def segment_length(velocity: Callable[[np.ndarray], npt.ArrayLike], u0: npt.ArrayLike, u1: npt.ArrayLike,
+                   n: int = 10) -> np.ndarray | float:
     """Arc length from u0 to u1, the integral of |velocity(u)| (Fig. B.55).
 
-    ``velocity`` maps parameters ``(...)`` to vectors ``(..., d)``; ``u0`` and
-    ``u1`` broadcast, giving one length per interval (negative where
-    u1 < u0).  The n-point rule is only as good as the speed is smooth: keep
-    points where the curve's derivative jumps (segment joins) at interval
-    ends, as :class:`ArcLengthTable` does.
+    The n-point rule is only as good as the speed is smooth: keep points
+    where the curve's derivative jumps (segment joins) at interval ends, as
+    :class:`ArcLengthTable` does.
+
+    Parameters
+    ----------
+    velocity : callable
+        The curve's derivative, vectorised: parameters of shape ``(...)`` to
+        vectors of shape ``(..., d)``.
+    u0, u1 : float or array_like
+        Interval ends, broadcasting against each other.
+    n : int, optional
+        Number of Gauss-Legendre points per interval.
+
+    Returns
+    -------
+    float or ndarray
+        One length per interval, shape ``broadcast(u0, u1).shape``; negative
+        where u1 < u0.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``velocity`` is not callable or returns the wrong shape, or the
+        interval ends or ``n`` are invalid.
+
+    Examples
+    --------
+    Half and all of the unit circle:
+
+    >>> import numpy as np
+    >>> from animtools import curves
+    >>> def circle_velocity(u):
+    ...     return np.stack([-np.sin(u), np.cos(u)], axis=-1)
+    >>> lengths = curves.segment_length(circle_velocity, 0.0, [np.pi, 2 * np.pi])
+    >>> np.round(lengths / np.pi, 6).tolist()
+    [1.0, 2.0]
     """
     if not callable(velocity):
         raise InvalidInputError(f"velocity must be callable, got {type(velocity).__name__}")
@@ -217,22 +307,67 @@ def segment_length(velocity, u0, u1, n=10):
 class ArcLengthTable:
     """Cumulative arc length along a curve, and its inverse.
 
-    ``velocity`` is the curve's derivative, vectorised (parameters ``(...)``
-    to vectors ``(..., d)``).  ``knots`` are the parameter breakpoints,
-    strictly increasing: the speed must be smooth between consecutive knots
-    and may jump or kink only at them (segment joins of a piecewise curve).
     Each knot interval is cut into ``subdivisions`` equal pieces whose
     lengths are found with the ``n``-point Gauss-Legendre rule (Fig. B.55),
-    so no quadrature straddles a knot.
-
-    ``samples`` holds the piece ends and ``cumulative`` the arc length from
-    ``knots[0]`` to each of them (both read-only).  :meth:`length_at` and
+    so no quadrature straddles a knot.  :meth:`length_at` and
     :meth:`parameter_at` start from the table and integrate only within one
     piece, so their accuracy is that of the quadrature, not of interpolation
     between table entries.
+
+    Parameters
+    ----------
+    velocity : callable
+        The curve's derivative, vectorised: parameters of shape ``(...)`` to
+        vectors of shape ``(..., d)``.
+    knots : (k,) array_like
+        Parameter breakpoints, strictly increasing, ``k >= 2``: the speed
+        must be smooth between consecutive knots and may jump or kink only
+        at them (segment joins of a piecewise curve).
+    subdivisions : int, optional
+        Pieces per knot interval.
+    n : int, optional
+        Gauss-Legendre points per piece.
+
+    Attributes
+    ----------
+    velocity : callable
+        The ``velocity`` given.
+    subdivisions, n : int
+        As given.
+    knots : (k,) ndarray
+        The knots, read-only.
+    samples : (subdivisions (k - 1) + 1,) ndarray
+        The piece ends, the knots among them, read-only.
+    cumulative : ndarray
+        Arc length from ``knots[0]`` to each sample (same shape), read-only.
+    total_length : float
+        Arc length from the first knot to the last.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``velocity`` is not callable or returns the wrong shape, the
+        knots are not a 1-D strictly increasing array of at least two
+        finite values, or ``subdivisions`` or ``n`` is not a positive
+        integer.
+
+    Examples
+    --------
+    The unit circle, as two half circles:
+
+    >>> import numpy as np
+    >>> from animtools import curves
+    >>> def circle_velocity(u):
+    ...     return np.stack([-np.sin(u), np.cos(u)], axis=-1)
+    >>> table = curves.ArcLengthTable(circle_velocity, [0.0, np.pi, 2 * np.pi])
+    >>> round(table.total_length / np.pi, 6)
+    2.0
+    >>> round(float(table.parameter_at(np.pi / 2)) / np.pi, 6)
+    0.5
     """
 
-    def __init__(self, velocity, knots, subdivisions=16, n=10):
+    def __init__(self, velocity: Callable[[np.ndarray], npt.ArrayLike], knots: npt.ArrayLike,
+                 subdivisions: int = 16, n: int = 10) -> None:
         if not callable(velocity):
             raise InvalidInputError(f"velocity must be callable, got {type(velocity).__name__}")
         knots = as_float_array(knots, "knots")
@@ -266,7 +401,7 @@ class ArcLengthTable:
         )
 
     @property
-    def total_length(self):
+    def total_length(self) -> float:
         """Arc length from the first knot to the last."""
         return float(self.cumulative[-1])
 
@@ -280,44 +415,7 @@ class ArcLengthTable:
             )
         return u
 
-    def _length_from_sample(self, j, u):
-        """Arc length at u (which lies in piece j) and the speed there.
-
-        One velocity call: the n abscissas of the integral from sample j to u,
-        plus u itself for the speed Newton needs.
-        """
-        x, w = gauss_legendre(self.n, self.samples[j], u)
-        speeds = _speed(self.velocity, np.concatenate([x, u[..., None]], axis=-1))
-        return self.cumulative[j] + np.sum(w * speeds[..., :-1], axis=-1), speeds[..., -1]
-
-    def length_at(self, u):
-        """Arc length from ``knots[0]`` to parameter ``u`` (any shape).
-
-        The table's length at the sample below u plus a Gauss-Legendre
-        integral from that sample to u, which stays inside one piece.
-        """
-        u = self._parameters(u)
-        flat = u.ravel()
-        j = np.clip(np.searchsorted(self.samples, flat, side="right") - 1, 0, self.samples.size - 2)
-        lengths, _ = self._length_from_sample(j, flat)
-        return lengths.reshape(u.shape)[()]
-
-    def parameter_at(self, s):
-        """Parameter at which the arc length from ``knots[0]`` equals ``s``.
-
-        ``s`` (any shape) must lie in [0, total_length].  The cumulative
-        table brackets each s within one piece; inside it the safeguarded
-        Newton iteration of Press et al.'s ``rtsafe`` solves
-        length_at(u) = s, with ds/du = speed, for all s at once.  A Newton
-        step is taken only if it stays inside the bracket and is less than
-        half the step before last; otherwise the bracket is bisected.  So
-        zero speed, even over a whole stretch, only slows it to bisection,
-        and the iteration always ends.  It stops when length_at(u) is within
-        1e-14 of the total length of s, or the bracket is a few ulps wide.
-
-        Where the curve stands still, several parameters share one arc
-        length; the table lookup picks the first piece that reaches s.
-        """
+    def _arc_lengths(self, s):
         s = as_float_array(s, "s")
         total = self.total_length
         if total == 0.0:
@@ -330,7 +428,103 @@ class ArcLengthTable:
                 f"s must lie in [0, total_length={describe(total)}]; {np.count_nonzero(outside)} value(s)"
                 f" do not (first at index {first_index(outside)})"
             )
+        return s
+
+    def _length_from_sample(self, j, u):
+        """Arc length at u (which lies in piece j) and the speed there.
+
+        One velocity call: the n abscissas of the integral from sample j to u,
+        plus u itself for the speed Newton needs.
+        """
+        x, w = gauss_legendre(self.n, self.samples[j], u)
+        speeds = _speed(self.velocity, np.concatenate([x, u[..., None]], axis=-1))
+        return self.cumulative[j] + np.sum(w * speeds[..., :-1], axis=-1), speeds[..., -1]
+
+    def length_at(self, u: npt.ArrayLike) -> np.ndarray | float:
+        """Arc length from ``knots[0]`` to parameter ``u``.
+
+        The table's length at the sample below u plus a Gauss-Legendre
+        integral from that sample to u, which stays inside one piece.
+
+        Parameters
+        ----------
+        u : float or array_like
+            Parameters in the knot range, any shape.
+
+        Returns
+        -------
+        float or ndarray
+            Arc lengths, the shape of ``u``.
+
+        Raises
+        ------
+        InvalidInputError
+            If a parameter lies outside the knot range or is not finite.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from animtools import curves
+        >>> table = curves.ArcLengthTable(lambda u: np.stack([2 * u, 0 * u], axis=-1), [0.0, 1.0])
+        >>> np.round(table.length_at([0.5, 1.0]), 6).tolist()
+        [0.25, 1.0]
+        """
+        u = self._parameters(u)
+        flat = u.ravel()
+        j = np.clip(np.searchsorted(self.samples, flat, side="right") - 1, 0, self.samples.size - 2)
+        lengths, _ = self._length_from_sample(j, flat)
+        return lengths.reshape(u.shape)[()]
+
+    def parameter_at(self, s: npt.ArrayLike) -> np.ndarray | float:
+        """Parameter at which the arc length from ``knots[0]`` equals ``s``.
+
+        The cumulative table brackets each s within one piece; inside it the
+        safeguarded Newton iteration of Press et al.'s ``rtsafe`` solves
+        length_at(u) = s, with ds/du = speed, for all s at once.  A Newton
+        step is taken only if it stays inside the bracket and is less than
+        half the step before last; otherwise the bracket is bisected.  So
+        zero speed, even over a whole stretch, only slows it to bisection,
+        and the iteration always ends.  It stops when length_at(u) is within
+        1e-14 of the total length of s, or the bracket is a few ulps wide.
+
+        Where the curve stands still, several parameters share one arc
+        length; the table lookup picks the first piece that reaches s.
+
+        Parameters
+        ----------
+        s : float or array_like
+            Arc lengths in ``[0, total_length]``, any shape.
+
+        Returns
+        -------
+        float or ndarray
+            Parameters, the shape of ``s``.
+
+        Raises
+        ------
+        DegenerateGeometryError
+            If the curve has zero length.
+        InvalidInputError
+            If a length lies outside ``[0, total_length]`` or is not finite.
+
+        Examples
+        --------
+        On ``(u^2, 0)`` the distance travelled is ``u^2``:
+
+        >>> import numpy as np
+        >>> from animtools import curves
+        >>> table = curves.ArcLengthTable(lambda u: np.stack([2 * u, 0 * u], axis=-1), [0.0, 1.0])
+        >>> np.round(table.parameter_at([0.0, 0.25, 0.81]), 6).tolist()
+        [0.0, 0.5, 0.9]
+        """
+        s = self._arc_lengths(s)
         target = s.ravel()
+        j, lo, hi, u = self._bracket(target)
+        self._solve_safeguarded_newton(target, j, lo, hi, u)
+        return u.reshape(s.shape)[()]
+
+    def _bracket(self, target):
+        """Piece j holding each target length, its parameter ends, and a first guess inside."""
         # side="left": cumulative[j] < s <= cumulative[j + 1], so the piece has
         # positive length (s = 0 is clipped into the first piece).
         j = np.clip(np.searchsorted(self.cumulative, target, side="left") - 1, 0, self.samples.size - 2)
@@ -341,9 +535,13 @@ class ArcLengthTable:
         # Start from linear interpolation in the table.
         fraction = np.divide(target - below, piece, out=np.zeros_like(target), where=piece > 0)
         u = lo + np.clip(fraction, 0.0, 1.0) * (hi - lo)
+        return j, lo, hi, u
+
+    def _solve_safeguarded_newton(self, target, j, lo, hi, u):
+        """Refine ``u`` in place until length_at(u) = target, keeping each root in [lo, hi]."""
         step = hi - lo
         step_before = step.copy()
-        s_tolerance = _INVERSE_RTOL * total
+        s_tolerance = _INVERSE_RTOL * self.total_length
         u_tolerance = 4.0 * _EPS * max(abs(self.knots[0]), abs(self.knots[-1]))
         active = np.arange(target.size)
         for _ in range(_INVERSE_ITERATIONS):
@@ -371,10 +569,35 @@ class ArcLengthTable:
             lo[active], hi[active] = lo_a, hi_a
             converged |= hi_a - lo_a <= u_tolerance
             active = active[~converged]
-        return u.reshape(s.shape)[()]
 
-    def parameter_at_fraction(self, fraction):
-        """Parameter at which ``fraction`` (in [0, 1]) of the total length is covered."""
+    def parameter_at_fraction(self, fraction: npt.ArrayLike) -> np.ndarray | float:
+        """Parameter at which ``fraction`` of the total length is covered.
+
+        Parameters
+        ----------
+        fraction : float or array_like
+            Fractions in [0, 1], any shape.
+
+        Returns
+        -------
+        float or ndarray
+            Parameters, the shape of ``fraction``.
+
+        Raises
+        ------
+        DegenerateGeometryError
+            If the curve has zero length.
+        InvalidInputError
+            If a fraction lies outside [0, 1] or is not finite.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from animtools import curves
+        >>> table = curves.ArcLengthTable(lambda u: np.stack([2 * u, 0 * u], axis=-1), [0.0, 1.0])
+        >>> round(float(table.parameter_at_fraction(0.25)), 6)
+        0.5
+        """
         fraction = in_unit_interval(fraction, "fraction")
         # fraction <= 1 implies fraction * total <= total in IEEE arithmetic.
         return self.parameter_at(fraction * self.total_length)
@@ -384,15 +607,53 @@ class ArcLengthTable:
 # distance-time functions and retiming (Parent Ch. 3)
 
 
-def retime(table, times, mode="constant", ease_in=0.0, ease_out=0.0):
-    """Curve parameters at normalised ``times`` (in [0, 1]) for a chosen speed profile.
+def retime(table: ArcLengthTable, times: npt.ArrayLike, mode: str = "constant", ease_in: float = 0.0,
+           ease_out: float = 0.0) -> np.ndarray | float:
+    """Curve parameters at normalised ``times`` for a chosen speed profile (Parent Ch. 3).
 
-    The distance fraction travelled by time t is t for ``mode='constant'``
-    (constant speed), :func:`parabolic_ease` for ``mode='parabolic'``
-    (constant acceleration over ``ease_in``, constant speed, constant
-    deceleration over ``ease_out``) or :func:`sine_ease` for ``mode='sine'``.
-    It is turned into a parameter with ``table``'s
-    :meth:`~ArcLengthTable.parameter_at_fraction`.
+    The distance fraction travelled by time t is turned into a parameter
+    with ``table``'s :meth:`~ArcLengthTable.parameter_at_fraction`.
+
+    Parameters
+    ----------
+    table : ArcLengthTable
+        Arc-length table of the curve.
+    times : float or array_like
+        Time fractions in [0, 1], any shape.
+    mode : {'constant', 'parabolic', 'sine'}, optional
+        Distance-time function: t itself (constant speed),
+        :func:`parabolic_ease` (constant acceleration over ``ease_in``,
+        constant speed, constant deceleration over ``ease_out``) or
+        :func:`sine_ease`.
+    ease_in, ease_out : float, optional
+        Fractions of the duration spent accelerating and decelerating, in
+        [0, 1] and adding up to at most 1; only for ``mode='parabolic'``.
+
+    Returns
+    -------
+    float or ndarray
+        Curve parameters, the shape of ``times``.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``table`` is not an ArcLengthTable, ``mode`` is unknown, a time
+        or ease lies outside [0, 1], or an ease is given with another mode.
+    DegenerateGeometryError
+        If the curve has zero length.
+
+    Examples
+    --------
+    On ``(u^2, 0)`` the distance travelled is ``u^2``, so constant speed
+    reaches a quarter of the way at ``u = 0.5``:
+
+    >>> import numpy as np
+    >>> from animtools import curves
+    >>> table = curves.ArcLengthTable(lambda u: np.stack([2 * u, 0 * u], axis=-1), [0.0, 1.0])
+    >>> np.round(curves.retime(table, [0.0, 0.25, 1.0]), 6).tolist()
+    [0.0, 0.5, 1.0]
+    >>> round(float(curves.retime(table, 0.5, mode="parabolic", ease_in=0.2, ease_out=0.2)), 6)
+    0.707107
     """
     if not isinstance(table, ArcLengthTable):
         raise InvalidInputError(f"table must be an ArcLengthTable, got {type(table).__name__}")

@@ -5,6 +5,7 @@ t = 0 and 1 at t = 1, with zero speed wherever the ease is active.
 """
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import describe, in_unit_interval
 from ..errors import InvalidInputError
@@ -17,17 +18,40 @@ __all__ = [
 _EPS = np.finfo(np.float64).eps
 
 
-def sine_ease(t):
+def sine_ease(t: npt.ArrayLike) -> np.ndarray | float:
     """Sinusoidal ease-in/ease-out, (1 - cos(pi t)) / 2, for t in [0, 1].
 
     Parent's (sin(pi t - pi/2) + 1) / 2: the distance fraction covered at
     time fraction t, with zero speed at both ends.
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time fractions in [0, 1], any shape.
+
+    Returns
+    -------
+    float or ndarray
+        Distance fractions, the shape of ``t`` (a numpy float for a scalar).
+
+    Raises
+    ------
+    InvalidInputError
+        If a time lies outside [0, 1] or is not finite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import curves
+    >>> np.round(curves.sine_ease([0.0, 0.25, 0.5, 1.0]), 6).tolist()
+    [0.0, 0.146447, 0.5, 1.0]
     """
     t = in_unit_interval(t, "t")
     return (0.5 - 0.5 * np.cos(np.pi * t))[()]
 
 
-def parabolic_ease(t, ease_in, ease_out, with_speed=False):
+def parabolic_ease(t: npt.ArrayLike, ease_in: npt.ArrayLike, ease_out: npt.ArrayLike,
+                   with_speed: bool = False) -> np.ndarray | float | tuple[np.ndarray | float, np.ndarray | float]:
     """Distance fraction covered at time fraction t with parabolic ease-in/ease-out.
 
     Constant acceleration: the speed rises linearly from 0 over [0, ease_in],
@@ -39,9 +63,40 @@ def parabolic_ease(t, ease_in, ease_out, with_speed=False):
     * 1 - v0 (1 - t)^2 / (2 ease_out) for t >= 1 - ease_out,
 
     monotone and C1; with ease_in = ease_out = 0 it is the identity.
-    ``ease_in`` and ``ease_out`` lie in [0, 1], may be arrays broadcasting
-    against ``t``, and must not add up to more than 1.  With ``with_speed``
-    the derivative d(distance)/dt is returned too.
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time fractions in [0, 1].
+    ease_in, ease_out : float or array_like
+        Fractions of the duration spent accelerating and decelerating, in
+        [0, 1], broadcasting against ``t``; they must not add up to more
+        than 1.
+    with_speed : bool, optional
+        Also return the speed d(distance)/dt.
+
+    Returns
+    -------
+    distance : float or ndarray
+        Distance fractions, the broadcast shape (a numpy float for scalars).
+    speed : float or ndarray
+        d(distance)/dt, same shape; only with ``with_speed``.
+
+    Raises
+    ------
+    InvalidInputError
+        If a value lies outside [0, 1] or is not finite, or
+        ``ease_in + ease_out`` exceeds 1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import curves
+    >>> np.round(curves.parabolic_ease([0.1, 0.5, 0.9], 0.2, 0.2), 6).tolist()
+    [0.03125, 0.5, 0.96875]
+    >>> distance, speed = curves.parabolic_ease(0.5, 0.2, 0.2, with_speed=True)
+    >>> round(float(speed), 6)
+    1.25
     """
     t = in_unit_interval(t, "t")
     ease_in = in_unit_interval(ease_in, "ease_in")

@@ -3,6 +3,7 @@ and orientations that follow the tangent (B.5, B.8.1).
 """
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _arclength as arclength
 from ..maths import quaternions
@@ -24,16 +25,54 @@ PATH_KINDS = ("catmull_rom", "centripetal", "chordal", "tcb", "bisector", "relat
               "blended_parabolas", "b_spline")
 
 
-def path_spline(points, kind="catmull_rom", closed=False, tension=0.0, continuity=0.0, bias=0.0):
-    """The spline of ``kind`` through (or, for 'b_spline', guided by) ``points`` (n, 3).
+def path_spline(points: npt.ArrayLike, kind: str = "catmull_rom", closed: bool = False,
+                tension: npt.ArrayLike = 0.0, continuity: npt.ArrayLike = 0.0,
+                bias: npt.ArrayLike = 0.0) -> splines.BezierSpline:
+    """The spline of ``kind`` through (or, for 'b_spline', guided by) ``points``.
 
-    'catmull_rom' is uniform (B.75, B.76); 'centripetal' and 'chordal' space
-    the knots by chord length to the power 1/2 and 1; 'tcb' takes per-point
-    tension, continuity and bias (B.88) on uniform knots; 'bisector' and
-    'relative_length' are the tangent variants of Fig. B.40 and Eqs.
-    B.78-B.79; 'blended_parabolas' is B.5.8; 'b_spline' the approximating
-    uniform cubic B-spline of Eq. B.89.  ``closed`` joins the last point to
-    the first (not available for blended parabolas and B-splines).
+    Parameters
+    ----------
+    points : (n, d) array_like
+        Points of the path, usually (n, 3).
+    kind : str, optional
+        One of :data:`PATH_KINDS`: 'catmull_rom' is uniform (B.75, B.76);
+        'centripetal' and 'chordal' space the knots by chord length to the
+        power 1/2 and 1; 'tcb' takes per-point tension, continuity and bias
+        (B.88) on uniform knots; 'bisector' and 'relative_length' are the
+        tangent variants of Fig. B.40 and Eqs. B.78-B.79;
+        'blended_parabolas' is B.5.8; 'b_spline' the approximating uniform
+        cubic B-spline of Eq. B.89.
+    closed : bool, optional
+        Join the last point to the first (not for blended parabolas and
+        B-splines).
+    tension, continuity, bias : float or (n,) array_like, optional
+        Per-point parameters in [-1, 1], for ``kind='tcb'`` only.
+
+    Returns
+    -------
+    BezierSpline
+        The path; its knots are 0, 1, ..., except for 'centripetal' and
+        'chordal', whose knots are cumulative chord lengths to the power.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``points`` is not (n, d) or not finite, ``kind`` is unknown, a
+        blended-parabola or B-spline path is to be closed, or there are too
+        few points for ``kind``.
+    DegenerateGeometryError
+        If consecutive points coincide where ``kind`` needs them distinct.
+
+    Examples
+    --------
+    >>> from animtools import curves
+    >>> path = curves.path_spline([[0, 0, 0], [1, 1, 0], [2, 0, 0], [3, 1, 0]])
+    >>> path.knots.tolist(), path.control.shape
+    ([0.0, 1.0, 2.0, 3.0], (3, 4, 3))
+    >>> path.evaluate(1.0).tolist()
+    [1.0, 1.0, 0.0]
+    >>> curves.path_spline([[0, 0], [1, 0], [1, 1]], kind="chordal", closed=True).knots.shape
+    (4,)
     """
     points = as_float_array(points, "points", trailing=(None,))
     if points.ndim != 2:
@@ -64,17 +103,74 @@ def path_spline(points, kind="catmull_rom", closed=False, tension=0.0, continuit
     return splines.b_spline(points)
 
 
-def arc_length_table(spline, subdivisions=16):
-    """Arc-length table of a spline (Fig. B.55 per piece, knots as breakpoints)."""
+def arc_length_table(spline: splines.BezierSpline, subdivisions: int = 16) -> arclength.ArcLengthTable:
+    """Arc-length table of a spline (Fig. B.55 per piece, knots as breakpoints).
+
+    Parameters
+    ----------
+    spline : BezierSpline
+        The curve; its first derivative is integrated.
+    subdivisions : int, optional
+        Pieces per knot interval.
+
+    Returns
+    -------
+    ArcLengthTable
+        The table over the spline's knots.
+
+    Examples
+    --------
+    >>> from animtools import curves
+    >>> line = curves.path_spline([[0, 0, 0], [1, 0, 0], [3, 0, 0]])
+    >>> round(curves.arc_length_table(line).total_length, 6)
+    3.0
+    """
     return arclength.ArcLengthTable(lambda u: spline.evaluate(u, 1), spline.knots, subdivisions=subdivisions)
 
 
-def travel(spline, count, timing="constant", ease_in=0.0, ease_out=0.0):
+def travel(spline: splines.BezierSpline, count: int, timing: str = "constant", ease_in: float = 0.0,
+           ease_out: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Positions and unit tangents at ``count`` evenly spaced times along the whole path.
 
-    ``timing`` is 'constant' (equal arc length per step), 'parabolic' (ease
-    in over ``ease_in``, out over ``ease_out``, fractions of the duration)
-    or 'sine' (arclength.retime).  Returns ((count, d), (count, d)).
+    Where the path stops (a cusp) the tangent is the last direction seen.
+
+    Parameters
+    ----------
+    spline : BezierSpline
+        The path, (n, d) points.
+    count : int
+        Number of samples, at least 2; the first and last are the ends.
+    timing : {'constant', 'parabolic', 'sine'}, optional
+        Speed profile as in :func:`retime`: equal arc length per step, ease
+        in over ``ease_in`` and out over ``ease_out`` (fractions of the
+        duration), or sinusoidal ease.
+    ease_in, ease_out : float, optional
+        For ``timing='parabolic'`` only.
+
+    Returns
+    -------
+    positions : (count, d) ndarray
+        Points on the path.
+    tangents : (count, d) ndarray
+        Unit direction of travel at each point.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``count < 2`` or the timing arguments are invalid.
+    DegenerateGeometryError
+        If the path has zero length.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import curves
+    >>> line = curves.path_spline([[0, 0, 0], [1, 0, 0], [3, 0, 0]])
+    >>> positions, tangents = curves.travel(line, 5)
+    >>> np.round(positions[:, 0], 6).tolist()
+    [0.0, 0.75, 1.5, 2.25, 3.0]
+    >>> tangents[2].tolist()
+    [1.0, 0.0, 0.0]
     """
     if count < 2:
         raise InvalidInputError(f"travel needs at least 2 samples, got {count}")
@@ -93,13 +189,44 @@ def travel(spline, count, timing="constant", ease_in=0.0, ease_out=0.0):
     return positions, tangents
 
 
-def follow_rotations(tangents, up=(0.0, 0.0, 1.0)):
-    """Quaternions (w, x, y, z) turning +Y along each tangent with +Z as near ``up`` as possible.
+def follow_rotations(tangents: npt.ArrayLike, up: npt.ArrayLike = (0.0, 0.0, 1.0)) -> np.ndarray:
+    """Quaternions turning +Y along each tangent with +Z as near ``up`` as possible.
 
     The frame is [right, forward, up'] with right = forward x up; where the
     tangent is parallel to ``up`` the previous frame's right vector is kept.
     Consecutive quaternions are put in one hemisphere (Eq. B.58) so keys
     interpolate without flips.
+
+    Parameters
+    ----------
+    tangents : (n, 3) array_like
+        Directions of travel, e.g. from :func:`travel`; any non-zero length.
+    up : (3,) or (n, 3) array_like, optional
+        The up direction, +Z by default.
+
+    Returns
+    -------
+    (n, 4) ndarray
+        Unit quaternions ``(w, x, y, z)``.
+
+    Raises
+    ------
+    InvalidInputError
+        If an argument is not (..., 3) or not finite.
+    DegenerateGeometryError
+        If every tangent is parallel to ``up``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import curves
+    >>> from animtools.maths import quaternions
+    >>> tangents = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    >>> rotations = curves.follow_rotations(tangents)
+    >>> rotations.shape
+    (2, 4)
+    >>> bool(np.allclose(quaternions.rotate_vectors(rotations, [0.0, 1.0, 0.0]), tangents))
+    True
     """
     forward = as_float_array(tangents, "tangents", trailing=(3,))
     up = np.broadcast_to(as_float_array(up, "up", trailing=(3,)), forward.shape)

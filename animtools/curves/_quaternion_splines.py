@@ -38,6 +38,7 @@ angular velocities are in ordinary radians per unit time.
 """
 
 import numpy as np
+import numpy.typing as npt
 
 from ..maths import quaternions as Q
 from .._arrays import as_float_array, cross3, describe, first_index, per_key, row_blocks, unit_vectors, vector_norm
@@ -73,29 +74,82 @@ def _sinc(x):
     return np.where(small, 1.0 - x * x / 6.0, np.sin(safe) / safe)
 
 
-def exp(v):
+def exp(v: npt.ArrayLike) -> np.ndarray:
     """Unit quaternion ``exp(v) = [cos |v|, sin |v| v/|v|]`` of 3-vectors ``v``.
 
     Inverse of :func:`log`: ``v = a n`` (half the rotation vector) gives the
     rotation by ``2a`` about ``n`` (Eq. B.57).  ``sin |v| v/|v|`` is computed
     as ``sinc(|v|) v``, exact at ``v = 0`` and accurate for tiny ``v``.
-    ``v`` is (..., 3); the result is (..., 4).
+
+    Parameters
+    ----------
+    v : (..., 3) array_like
+        Log-space vectors: a unit axis times half the rotation angle.  NaN
+        or inf raise InvalidInputError.
+
+    Returns
+    -------
+    (..., 4) ndarray
+        Unit quaternions ``(w, x, y, z)``.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``v`` is not (..., 3) or not finite.
+
+    Examples
+    --------
+    Half the rotation vector of a quarter turn about z, back to its quaternion:
+
+    >>> import numpy as np
+    >>> from animtools import curves
+    >>> q = curves.exp([0.0, 0.0, np.pi / 4])
+    >>> np.round(q, 6).tolist()
+    [0.707107, 0.0, 0.0, 0.707107]
     """
     v = as_float_array(v, "v", trailing=(3,))
     angle = vector_norm(v)[..., None]
     return np.concatenate((np.cos(angle), _sinc(angle) * v), axis=-1)
 
 
-def log(q):
+def log(q: npt.ArrayLike) -> np.ndarray:
     """Logarithm ``a n`` of the rotation ``q = [cos a, sin a n]``, shape (..., 3).
 
-    ``q`` (..., 4) is normalised first (a zero quaternion raises
-    :class:`DegenerateGeometryError`) and replaced by ``-q`` when its scalar
-    part is negative, the same rotation (Eq. B.58); so the result is the
-    principal logarithm, ``0 <= a <= pi/2``, and twice it is the rotation
-    vector with angle in ``[0, pi]``.  ``a = atan2(|v|, w)`` and the result
-    is ``v / sinc(a)``, accurate near zero angle where ``acos(w)`` is not.
-    At ``w = 0`` (a half turn) the sign of ``v`` is kept as given.
+    ``q`` is normalised first and replaced by ``-q`` when its scalar part is
+    negative, the same rotation (Eq. B.58); so the result is the principal
+    logarithm, ``0 <= a <= pi/2``, and twice it is the rotation vector with
+    angle in ``[0, pi]``.  ``a = atan2(|v|, w)`` and the result is
+    ``v / sinc(a)``, accurate near zero angle where ``acos(w)`` is not.  At
+    ``w = 0`` (a half turn) the sign of ``v`` is kept as given.
+
+    Parameters
+    ----------
+    q : (..., 4) array_like
+        Quaternions ``(w, x, y, z)``, any non-zero length.
+
+    Returns
+    -------
+    (..., 3) ndarray
+        Half the rotation vector of each quaternion.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``q`` is not (..., 4) or not finite.
+    DegenerateGeometryError
+        If a quaternion is zero.
+
+    Examples
+    --------
+    The sign of the quaternion does not matter: ``q`` and ``-q`` are the
+    same quarter turn about z.
+
+    >>> import numpy as np
+    >>> from animtools import curves
+    >>> half = np.sqrt(0.5)
+    >>> v = curves.log([[half, 0.0, 0.0, half], [-half, 0.0, 0.0, -half]])
+    >>> np.round(v[:, 2] / np.pi, 6).tolist()
+    [0.25, 0.25]
     """
     q = unit_vectors(as_float_array(q, "q", trailing=(4,)), "q")
     return _log_unit(Q.hemisphere_of(q, Q.IDENTITY))
@@ -197,19 +251,165 @@ def _read_only(array):
     return array
 
 
+def _check_choice(name, value, choices):
+    if value not in choices:
+        raise InvalidInputError(f"{name} must be one of {choices}, got {describe(value)}")
+
+
+def _strictly_increasing_times(times):
+    """Key times (n,) with ``n >= 2`` and their intervals (n-1,), all positive."""
+    times = as_float_array(times, "times")
+    if times.ndim != 1:
+        raise InvalidInputError(f"times must be one-dimensional, got shape {times.shape}")
+    n = times.size
+    if n < 2:
+        raise InvalidInputError(f"a spline needs at least 2 keys, got {n}")
+    intervals = np.diff(times)
+    not_increasing = intervals <= 0.0
+    if np.any(not_increasing):
+        i = first_index(not_increasing)[0]
+        raise InvalidInputError(
+            f"times must be strictly increasing (times[{i + 1}] = {describe(times[i + 1])} "
+            f"after times[{i}] = {describe(times[i])})"
+        )
+    return times, intervals
+
+
+def _unit_keys(quaternions, n):
+    """The n key quaternions normalised, as a fresh (n, 4) array."""
+    keys = as_float_array(quaternions, "quaternions", trailing=(4,))
+    if keys.shape != (n, 4):
+        raise InvalidInputError(
+            f"quaternions must have shape ({n}, 4) to match times, got shape {keys.shape}"
+        )
+    return unit_vectors(keys, "quaternions")
+
+
+def _chain_shortest_arcs(keys):
+    """Negate keys in place so each lies in the hemisphere of the one before (Eq. B.58)."""
+    # Flip signs cumulatively: once a key is negated, the next one must be
+    # compared with the negated key.
+    dots = np.sum(keys[:-1] * keys[1:], axis=-1)
+    signs = np.cumprod(np.where(dots < 0.0, -1.0, 1.0))
+    keys[1:] *= signs[:, None]
+    return keys
+
+
+def _close_loop(keys, parameters):
+    """Check that a closed key list ends where it starts; the last key takes the first's parameters."""
+    n = keys.shape[0]
+    if n < 3:
+        raise InvalidInputError(
+            f"end='closed' needs at least 3 keys (the last repeating the first), got {n}")
+    if Q.angle_between(keys[0], keys[-1]) > _CLOSED_ANGLE_TOLERANCE:
+        raise InvalidInputError(
+            "end='closed' needs the last key to be the same rotation as the first "
+            f"(they differ by {describe(float(Q.angle_between(keys[0], keys[-1])))} rad)"
+        )
+    # The last key is the first one again, as in the scalar TCB curves.
+    for array in parameters:
+        array[-1] = array[0]
+
+
+def _chords_around_keys(chords, intervals, end):
+    """Chords ``D_{i-1}, D_i`` and intervals ``N_{i-1}, N_i`` on either side of every key.
+
+    The end keys lack one neighbour: 'chord' repeats their single chord,
+    'closed' wraps round to the other end of the loop.
+    """
+    if end == "chord":
+        before, after = chords[:1], chords[-1:]
+        interval_before, interval_after = intervals[:1], intervals[-1:]
+    else:
+        before, after = chords[-1:], chords[:1]
+        interval_before, interval_after = intervals[-1:], intervals[:1]
+    chord_in = np.concatenate((before, chords))      # D_{i-1} at key i
+    chord_out = np.concatenate((chords, after))      # D_i at key i
+    n_in = np.concatenate((interval_before, intervals))
+    n_out = np.concatenate((intervals, interval_after))
+    return chord_in, chord_out, n_in, n_out
+
+
+def _segment_tangents(keys, intervals, parameters, rule, end):
+    """Log-space tangents ``T_out_i`` leaving and ``T_in_{i+1}`` reaching each segment (Eq. B.88)."""
+    chords = _log_unit(Q.multiply(Q.conjugate(keys[:-1]), keys[1:]))  # (n-1, 3)
+    chord_in, chord_out, n_in, n_out = _chords_around_keys(chords, intervals, end)
+    t, c, b = (array[:, None] for array in parameters)
+    right = (1 - t) * (1 + c) * (1 + b) / 2 * chord_in + (1 - t) * (1 - c) * (1 - b) / 2 * chord_out
+    left = (1 - t) * (1 - c) * (1 + b) / 2 * chord_in + (1 - t) * (1 + c) * (1 - b) / 2 * chord_out
+    if rule == "time_adjusted":
+        right = right * (2 * n_out / (n_in + n_out))[:, None]
+        left = left * (2 * n_in / (n_in + n_out))[:, None]
+    if end == "chord":
+        # Tension, continuity and bias shape the corner between two
+        # chords; an end key has no corner, so it keeps the bare chord.
+        right[0], left[-1] = chords[0], chords[-1]
+    return right[:-1], left[1:]
+
+
+def _bezier_control_quaternions(keys, tangents_out, tangents_in):
+    """Control quaternions ``[q_i, a_i, b_{i+1}, q_{i+1}]`` (n-1, 4, 4) and their leg angles (n-1, 3)."""
+    control = np.stack((
+        keys[:-1],
+        Q.multiply(keys[:-1], exp(tangents_out / 3.0)),
+        Q.multiply(keys[1:], exp(-tangents_in / 3.0)),
+        keys[1:],
+    ), axis=1)
+    leg_angles = _arc_angle(control[:, :-1], control[:, 1:])
+    # A leg of pi has no arc; a third of a tangent beyond pi wraps round
+    # the sphere, and the arc to it would leave the key the other way.
+    too_long = np.any(leg_angles > np.pi - _ANTIPODAL_MARGIN, axis=-1)
+    too_long |= np.maximum(vector_norm(tangents_out), vector_norm(tangents_in)) / 3.0 > np.pi - _ANTIPODAL_MARGIN
+    if np.any(too_long):
+        raise DegenerateGeometryError(
+            "tangents are too long: Bezier control quaternions of segment "
+            f"{first_index(too_long)[0]} are (nearly) antipodal or wrap round the sphere; "
+            "lower the magnitudes of tension, continuity or bias"
+        )
+    return control, leg_angles
+
+
 class QuaternionTCB:
     """Kochanek-Bartels spline through rotation keys (Eq. B.88 on quaternions).
 
-    ``QuaternionTCB(times, quaternions, tension=0, continuity=0, bias=0,
-    rule='time_adjusted', end='chord')``
+    The tension, continuity and bias of Eqs. B.85-B.87 shape tangents in
+    the log space of the keys; each segment is a spherical cubic Bezier
+    curve evaluated by de Casteljau's construction (B.5.10) with slerp.
+    Calling the spline is :meth:`evaluate`.
 
-    ``times`` (n,), strictly increasing, ``n >= 2``; ``quaternions`` (n, 4)
-    in ``(w, x, y, z)`` order, normalised on input (any non-zero multiple is
-    the same rotation).  ``tension``, ``continuity``, ``bias`` are scalars or
-    per-key arrays (n,) with values in ``[-1, 1]`` (``t``, ``c``, ``b`` of
-    Eq. B.88; the tension of Eq. B.85, continuity of Eq. B.86 and bias of
-    Eq. B.87 combined).
+    Parameters
+    ----------
+    times : (n,) array_like
+        Key times, strictly increasing, ``n >= 2``.
+    quaternions : (n, 4) array_like
+        Key rotations ``(w, x, y, z)``, normalised on input (any non-zero
+        multiple is the same rotation).
+    tension, continuity, bias : float or (n,) array_like, optional
+        ``t``, ``c`` and ``b`` of Eq. B.88 (the tension of Eq. B.85,
+        continuity of Eq. B.86 and bias of Eq. B.87 combined), one for all
+        keys or one per key, each in ``[-1, 1]``.  All zero by default.
+    rule : {'time_adjusted', 'unadjusted'}, optional
+        Whether tangents are adjusted for unevenly spaced keys (see Notes).
+    end : {'chord', 'closed'}, optional
+        What the end keys use for their missing neighbour (see Notes).
 
+    Raises
+    ------
+    InvalidInputError
+        If an argument has the wrong shape, is not finite, lies outside its
+        range, or ``rule`` or ``end`` is unknown; if times do not increase;
+        if ``end='closed'`` has fewer than 3 keys or a last key that is not
+        the first rotation again.
+    DegenerateGeometryError
+        If a quaternion is zero, or the tangents are so long that the
+        Bezier construction breaks down (see Notes).
+
+    See Also
+    --------
+    kochanek_bartels : the same spline for values and points.
+
+    Notes
+    -----
     Shortest arcs: each key is first replaced by ``q`` or ``-q`` (Eq. B.58),
     whichever lies in the hemisphere of the previous (replaced) key, so every
     segment turns by at most pi and the chords ``D_i = log(q_i^-1 q_{i+1})``
@@ -234,17 +434,17 @@ class QuaternionTCB:
       ``T_out_0 = D_0`` and ``T_in_{n-1} = D_{n-2}`` (what Eq. B.88 gives at
       default parameters if the missing neighbour mirrors the existing one).
       Tension, continuity and bias need a neighbour on both sides, so the
-      two end keys ignore theirs, as in :mod:`animtools.tcb`.  (The scalar
-      curves' 'natural' end, a zero second derivative, has no simple
+      two end keys ignore theirs, as :func:`kochanek_bartels` does.  (The
+      scalar curves' 'natural' end, a zero second derivative, has no simple
       spherical analogue and is not offered here.)
     * ``end='closed'``: cyclic keys, at least 3.  The last key must be the
       same rotation as the first (within 1e-6 rad; its sign does not
       matter) and is the first key again: it takes the first key's tension,
-      continuity and bias, its own are ignored (as in :mod:`animtools.tcb`).
-      Neighbours wrap: key 0 uses ``D_{n-2}`` and ``N_{n-2}`` as its
-      incoming chord and interval, key ``n-1`` uses ``D_0`` and ``N_0``, so
-      start and end join like an interior key.  Times outside the key range
-      still clamp (no wrapping).
+      continuity and bias, its own are ignored (as in
+      :func:`kochanek_bartels`).  Neighbours wrap: key 0 uses ``D_{n-2}``
+      and ``N_{n-2}`` as its incoming chord and interval, key ``n-1`` uses
+      ``D_0`` and ``N_0``, so start and end join like an interior key.
+      Times outside the key range still clamp (no wrapping).
 
     Segment ``i`` (``t_i <= t <= t_{i+1}``) is the spherical cubic Bezier
     curve of :attr:`control_points` ``[q_i, a_i, b_{i+1}, q_{i+1}]``, with
@@ -263,99 +463,39 @@ class QuaternionTCB:
     raise :class:`DegenerateGeometryError`; this needs segments turning by
     around a half turn or more combined with tension near -1 or extreme
     continuity/bias.
+
+    Examples
+    --------
+    Keys a quarter turn apart about z: with default parameters the spline
+    turns at a steady rate, so half way to the second key it has turned by
+    45 degrees, at pi/2 radians per unit time.
+
+    >>> import numpy as np
+    >>> from animtools import curves
+    >>> half = np.sqrt(0.5)
+    >>> keys = [[1.0, 0.0, 0.0, 0.0], [half, 0.0, 0.0, half], [0.0, 0.0, 0.0, 1.0]]
+    >>> spline = curves.QuaternionTCB([0.0, 1.0, 2.0], keys)
+    >>> q = spline(0.5)
+    >>> round(float(np.degrees(2.0 * np.arctan2(q[3], q[0]))), 6)
+    45.0
+    >>> round(float(spline.angular_velocity(1.5)[2] / np.pi), 6)
+    0.5
     """
 
-    def __init__(self, times, quaternions, tension=0.0, continuity=0.0, bias=0.0,
-                 rule="time_adjusted", end="chord"):
-        if rule not in RULES:
-            raise InvalidInputError(f"rule must be one of {RULES}, got {describe(rule)}")
-        if end not in END_CONDITIONS:
-            raise InvalidInputError(f"end must be one of {END_CONDITIONS}, got {describe(end)}")
-        times = as_float_array(times, "times")
-        if times.ndim != 1:
-            raise InvalidInputError(f"times must be one-dimensional, got shape {times.shape}")
-        n = times.size
-        if n < 2:
-            raise InvalidInputError(f"a spline needs at least 2 keys, got {n}")
-        intervals = np.diff(times)
-        not_increasing = intervals <= 0.0
-        if np.any(not_increasing):
-            i = first_index(not_increasing)[0]
-            raise InvalidInputError(
-                f"times must be strictly increasing (times[{i + 1}] = {describe(times[i + 1])} "
-                f"after times[{i}] = {describe(times[i])})"
-            )
-        keys = as_float_array(quaternions, "quaternions", trailing=(4,))
-        if keys.shape != (n, 4):
-            raise InvalidInputError(
-                f"quaternions must have shape ({n}, 4) to match times, got shape {keys.shape}"
-            )
-        keys = unit_vectors(keys, "quaternions")
-        parameters = [per_key(value, n, name, -1.0, 1.0) for value, name in
+    def __init__(self, times: npt.ArrayLike, quaternions: npt.ArrayLike, tension: npt.ArrayLike = 0.0,
+                 continuity: npt.ArrayLike = 0.0, bias: npt.ArrayLike = 0.0,
+                 rule: str = "time_adjusted", end: str = "chord") -> None:
+        _check_choice("rule", rule, RULES)
+        _check_choice("end", end, END_CONDITIONS)
+        times, intervals = _strictly_increasing_times(times)
+        keys = _unit_keys(quaternions, times.size)
+        parameters = [per_key(value, times.size, name, -1.0, 1.0) for value, name in
                       ((tension, "tension"), (continuity, "continuity"), (bias, "bias"))]
-
-        # Flip signs cumulatively: once a key is negated, the next one must be
-        # compared with the negated key.
-        dots = np.sum(keys[:-1] * keys[1:], axis=-1)
-        signs = np.cumprod(np.where(dots < 0.0, -1.0, 1.0))
-        keys[1:] *= signs[:, None]
-
+        keys = _chain_shortest_arcs(keys)
         if end == "closed":
-            if n < 3:
-                raise InvalidInputError(
-                    f"end='closed' needs at least 3 keys (the last repeating the first), got {n}")
-            if Q.angle_between(keys[0], keys[-1]) > _CLOSED_ANGLE_TOLERANCE:
-                raise InvalidInputError(
-                    "end='closed' needs the last key to be the same rotation as the first "
-                    f"(they differ by {describe(float(Q.angle_between(keys[0], keys[-1])))} rad)"
-                )
-            # The last key is the first one again: it takes the first key's
-            # parameters, as animtools.tcb does.
-            for array in parameters:
-                array[-1] = array[0]
-
-        chords = _log_unit(Q.multiply(Q.conjugate(keys[:-1]), keys[1:]))  # (n-1, 3)
-        if end == "chord":
-            before, after = chords[:1], chords[-1:]
-            interval_before, interval_after = intervals[:1], intervals[-1:]
-        else:
-            before, after = chords[-1:], chords[:1]
-            interval_before, interval_after = intervals[-1:], intervals[:1]
-        chord_in = np.concatenate((before, chords))      # D_{i-1} at key i
-        chord_out = np.concatenate((chords, after))      # D_i at key i
-        n_in = np.concatenate((interval_before, intervals))
-        n_out = np.concatenate((intervals, interval_after))
-
-        t, c, b = (array[:, None] for array in parameters)
-        right = (1 - t) * (1 + c) * (1 + b) / 2 * chord_in + (1 - t) * (1 - c) * (1 - b) / 2 * chord_out
-        left = (1 - t) * (1 - c) * (1 + b) / 2 * chord_in + (1 - t) * (1 + c) * (1 - b) / 2 * chord_out
-        if rule == "time_adjusted":
-            right = right * (2 * n_out / (n_in + n_out))[:, None]
-            left = left * (2 * n_in / (n_in + n_out))[:, None]
-        if end == "chord":
-            # Tension, continuity and bias shape the corner between two
-            # chords; an end key has no corner, so it keeps the bare chord.
-            right[0], left[-1] = chords[0], chords[-1]
-        tangents_out = right[:-1]
-        tangents_in = left[1:]
-
-        control = np.stack((
-            keys[:-1],
-            Q.multiply(keys[:-1], exp(tangents_out / 3.0)),
-            Q.multiply(keys[1:], exp(-tangents_in / 3.0)),
-            keys[1:],
-        ), axis=1)
-        leg_angles = _arc_angle(control[:, :-1], control[:, 1:])
-        # A leg of pi has no arc; a third of a tangent beyond pi wraps round
-        # the sphere, and the arc to it would leave the key the other way.
-        too_long = np.any(leg_angles > np.pi - _ANTIPODAL_MARGIN, axis=-1)
-        too_long |= np.maximum(vector_norm(tangents_out), vector_norm(tangents_in)) / 3.0 > np.pi - _ANTIPODAL_MARGIN
-        if np.any(too_long):
-            raise DegenerateGeometryError(
-                "tangents are too long: Bezier control quaternions of segment "
-                f"{first_index(too_long)[0]} are (nearly) antipodal or wrap round the sphere; "
-                "lower the magnitudes of tension, continuity or bias"
-            )
+            _close_loop(keys, parameters)
+        tangents_out, tangents_in = _segment_tangents(keys, intervals, parameters, rule, end)
+        control, leg_angles = _bezier_control_quaternions(keys, tangents_out, tangents_in)
 
         self._times = _read_only(times)
         self._intervals = _read_only(intervals)
@@ -364,6 +504,8 @@ class QuaternionTCB:
         self._tangents_out = _read_only(tangents_out)
         self._tangents_in = _read_only(tangents_in)
         self._control = _read_only(control)
+        # Component-major copies for _casteljau, with the leg angles floored
+        # as _slerp_level expects.
         floored = np.maximum(leg_angles, _TINY_ANGLE)
         self._control_by_component = _read_only(control.transpose(1, 2, 0))
         self._leg_angles_by_leg = _read_only(floored.T)
@@ -424,11 +566,37 @@ class QuaternionTCB:
             out[block] = compute(flat[block])
         return out.reshape(t.shape + (width,))
 
-    def evaluate(self, t):
-        """Unit quaternions (..., 4) of the spline at times ``t`` (...).
+    def evaluate(self, t: npt.ArrayLike) -> np.ndarray:
+        """Unit quaternions of the spline at times ``t``.
 
         Times before ``t_0`` or after ``t_{n-1}`` give the end keys.  At a key
         time the result is that key of :attr:`keys` (to rounding).
+
+        Parameters
+        ----------
+        t : (...) array_like
+            Times, any shape.
+
+        Returns
+        -------
+        (..., 4) ndarray
+            Unit quaternions ``(w, x, y, z)``, on the sign chain of :attr:`keys`.
+
+        Raises
+        ------
+        InvalidInputError
+            If ``t`` is not finite.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from animtools import curves
+        >>> half = np.sqrt(0.5)
+        >>> spline = curves.QuaternionTCB([0.0, 1.0], [[1.0, 0.0, 0.0, 0.0], [half, half, 0.0, 0.0]])
+        >>> spline.evaluate([[0.0, 0.5], [1.0, 7.0]]).shape
+        (2, 2, 4)
+        >>> np.round(spline.evaluate(1.0), 6).tolist()
+        [0.707107, 0.707107, 0.0, 0.0]
         """
         def compute(t):
             segment, u = self._locate(t)
@@ -437,16 +605,45 @@ class QuaternionTCB:
 
     __call__ = evaluate
 
-    def angular_velocity(self, t, frame="world"):
-        """Angular velocity (..., 3) in radians per unit time, analytically.
+    def angular_velocity(self, t: npt.ArrayLike, frame: str = "world") -> np.ndarray:
+        """Angular velocity in radians per unit time, analytically.
 
-        ``frame='world'`` gives ``2 vec(q' q^-1)`` (fixed axes), ``'body'``
-        gives ``2 vec(q^-1 q')`` (axes of the rotating frame); ``q'`` is the
-        time derivative of the de Casteljau construction by the chain rule
-        through every slerp (no finite differences).  At an interior key time
-        the outgoing segment's value is returned (the right-hand limit), at
-        ``t_{n-1}`` the left-hand one; outside ``[t_0, t_{n-1}]`` the clamped
-        rotation is constant and the result is zero.
+        ``q'`` is the time derivative of the de Casteljau construction by the
+        chain rule through every slerp (no finite differences).  At an
+        interior key time the outgoing segment's value is returned (the
+        right-hand limit), at ``t_{n-1}`` the left-hand one; outside
+        ``[t_0, t_{n-1}]`` the clamped rotation is constant and the result
+        is zero.
+
+        Parameters
+        ----------
+        t : (...) array_like
+            Times, any shape.
+        frame : {'world', 'body'}, optional
+            'world' gives ``2 vec(q' q^-1)`` (fixed axes), 'body' gives
+            ``2 vec(q^-1 q')`` (axes of the rotating frame).
+
+        Returns
+        -------
+        (..., 3) ndarray
+            Angular velocity vectors: axis times radians per unit time.
+
+        Raises
+        ------
+        InvalidInputError
+            If ``frame`` is unknown or ``t`` is not finite.
+
+        Examples
+        --------
+        A quarter turn about x in two units of time: pi/4 radians per unit
+        time, about x in either frame.
+
+        >>> import numpy as np
+        >>> from animtools import curves
+        >>> half = np.sqrt(0.5)
+        >>> spline = curves.QuaternionTCB([0.0, 2.0], [[1.0, 0.0, 0.0, 0.0], [half, half, 0.0, 0.0]])
+        >>> np.round(spline.angular_velocity([0.5, 1.5], frame="body") / np.pi, 6).tolist()
+        [[0.25, 0.0, 0.0], [0.25, 0.0, 0.0]]
         """
         if frame not in ("world", "body"):
             raise InvalidInputError(f"frame must be 'world' or 'body', got {describe(frame)}")

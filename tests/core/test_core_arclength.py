@@ -20,6 +20,7 @@ from hypothesis.extra.numpy import arrays
 from scipy.integrate import quad
 
 from animtools.curves import _arclength as A
+from animtools.curves import _easing as E
 from animtools.errors import AnimToolsError, DegenerateGeometryError, InvalidInputError
 
 SETTINGS = settings(deadline=None, max_examples=60)
@@ -509,7 +510,7 @@ ease_pairs = st.tuples(st.floats(0.0, 1.0), st.floats(0.0, 1.0)).filter(lambda p
 @given(ease_pairs, arrays(np.float64, 20, elements=st.floats(0.0, 1.0)))
 def test_parabolic_ease_matches_book_formula_and_integrated_speed(pair, t):
     ease_in, ease_out = pair
-    got = A.parabolic_ease(t, ease_in, ease_out)
+    got = E.parabolic_ease(t, ease_in, ease_out)
     book = [parabolic_book(x, ease_in, 1 - ease_out) for x in t]
     np.testing.assert_allclose(got, book, rtol=0, atol=1e-12)
     assert np.all((got >= 0) & (got <= 1))
@@ -524,13 +525,13 @@ def test_parabolic_ease_matches_book_formula_and_integrated_speed(pair, t):
 
 @pytest.mark.parametrize("ease_in, ease_out", [(0.0, 0.0), (0.2, 0.3), (0.5, 0.5), (1.0, 0.0), (0.0, 1.0), (0.6, 0.4)])
 def test_parabolic_ease_end_values(ease_in, ease_out):
-    assert A.parabolic_ease(0.0, ease_in, ease_out) == 0.0
-    assert A.parabolic_ease(1.0, ease_in, ease_out) == 1.0
+    assert E.parabolic_ease(0.0, ease_in, ease_out) == 0.0
+    assert E.parabolic_ease(1.0, ease_in, ease_out) == 1.0
 
 
 def test_parabolic_ease_without_easing_is_identity():
     t = np.linspace(0, 1, 1001)
-    np.testing.assert_array_equal(A.parabolic_ease(t, 0.0, 0.0), t)
+    np.testing.assert_array_equal(E.parabolic_ease(t, 0.0, 0.0), t)
 
 
 @pytest.mark.parametrize("ease_in, ease_out", [(0.2, 0.3), (0.35, 0.1), (0.5, 0.5), (0.05, 0.9)])
@@ -538,15 +539,15 @@ def test_parabolic_ease_is_c1_at_its_breakpoints(ease_in, ease_out):
     v0 = 2 / (2 - ease_in - ease_out)
     h = 1e-6
     for k in (ease_in, 1 - ease_out):
-        left, at, right = A.parabolic_ease([k - h, k, k + h], ease_in, ease_out)
+        left, at, right = E.parabolic_ease([k - h, k, k + h], ease_in, ease_out)
         assert abs(right - left) < 2.1 * v0 * h  # continuous
         slope_left, slope_right = (at - left) / h, (right - at) / h
         # one-sided slopes agree (both are v0); curvature is v0 / ease, so
         # they differ by O(h) only
         np.testing.assert_allclose([slope_left, slope_right], v0, rtol=1e-4)
     # zero speed at both ends
-    assert A.parabolic_ease(h, ease_in, ease_out) / h < 1e-3 * v0 / ease_in + 1e-9
-    assert (1 - A.parabolic_ease(1 - h, ease_in, ease_out)) / h < 1e-3 * v0 / ease_out + 1e-9
+    assert E.parabolic_ease(h, ease_in, ease_out) / h < 1e-3 * v0 / ease_in + 1e-9
+    assert (1 - E.parabolic_ease(1 - h, ease_in, ease_out)) / h < 1e-3 * v0 / ease_out + 1e-9
 
 
 @pytest.mark.parametrize("a", [0.1, 0.25, 0.5])
@@ -556,21 +557,21 @@ def test_parabolic_ease_symmetric_closed_form(a):
         t < a, t * t / (2 * a * (1 - a)),
         np.where(t > 1 - a, 1 - (1 - t) ** 2 / (2 * a * (1 - a)), (t - a / 2) / (1 - a)),
     )
-    got = A.parabolic_ease(t, a, a)
+    got = E.parabolic_ease(t, a, a)
     np.testing.assert_allclose(got, expected, rtol=0, atol=1e-15)
     np.testing.assert_allclose(got + got[::-1], 1.0, rtol=0, atol=1e-15)  # odd about (1/2, 1/2)
 
 
 def test_sine_ease():
     t = np.linspace(0, 1, 257)
-    got = A.sine_ease(t)
+    got = E.sine_ease(t)
     np.testing.assert_allclose(got, (np.sin(np.pi * t - np.pi / 2) + 1) / 2, rtol=0, atol=1e-15)
-    assert A.sine_ease(0.0) == 0.0 and A.sine_ease(1.0) == 1.0
-    assert abs(A.sine_ease(0.5) - 0.5) <= 1e-16
+    assert E.sine_ease(0.0) == 0.0 and E.sine_ease(1.0) == 1.0
+    assert abs(E.sine_ease(0.5) - 0.5) <= 1e-16
     np.testing.assert_allclose(got + got[::-1], 1.0, atol=1e-15)
     assert np.all(np.diff(got) > 0)
     h = 1e-5
-    assert A.sine_ease(h) / h < 1e-4  # zero speed at the ends
+    assert E.sine_ease(h) / h < 1e-4  # zero speed at the ends
 
 
 # ---------------------------------------------------------------------------
@@ -598,7 +599,7 @@ def test_retime_parabolic_and_sine_follow_their_distance_functions(bezier_table)
     times = np.linspace(0, 1, 41)
     total = bezier_table.total_length
     u = A.retime(bezier_table, times, mode="parabolic", ease_in=0.3, ease_out=0.2)
-    np.testing.assert_allclose(bezier_table.length_at(u) / total, A.parabolic_ease(times, 0.3, 0.2),
+    np.testing.assert_allclose(bezier_table.length_at(u) / total, E.parabolic_ease(times, 0.3, 0.2),
                                rtol=0, atol=1e-12)
     u = A.retime(bezier_table, times, mode="sine")
     np.testing.assert_allclose(bezier_table.length_at(u) / total, (1 - np.cos(np.pi * times)) / 2,
@@ -685,17 +686,17 @@ def test_zero_length_curve_has_no_inverse():
 
 def test_bad_ease_and_retime_arguments_raise(bezier_table):
     with pytest.raises(InvalidInputError, match="must not exceed 1"):
-        A.parabolic_ease(0.5, 0.6, 0.5)
+        E.parabolic_ease(0.5, 0.6, 0.5)
     with pytest.raises(InvalidInputError, match=r"ease_in must lie in \[0, 1\]"):
-        A.parabolic_ease(0.5, -0.1, 0.2)
+        E.parabolic_ease(0.5, -0.1, 0.2)
     with pytest.raises(InvalidInputError, match=r"ease_out must lie in \[0, 1\]"):
-        A.parabolic_ease(0.5, 0.1, [0.1, 1.2])
+        E.parabolic_ease(0.5, 0.1, [0.1, 1.2])
     with pytest.raises(InvalidInputError, match="ease_out contains NaN"):
-        A.parabolic_ease(0.5, 0.1, np.nan)
+        E.parabolic_ease(0.5, 0.1, np.nan)
     with pytest.raises(InvalidInputError, match=r"t must lie in \[0, 1\]"):
-        A.parabolic_ease([0.5, 1.5], 0.1, 0.2)
+        E.parabolic_ease([0.5, 1.5], 0.1, 0.2)
     with pytest.raises(InvalidInputError, match="t contains NaN"):
-        A.sine_ease(np.nan)
+        E.sine_ease(np.nan)
     with pytest.raises(InvalidInputError, match=r"times must lie in \[0, 1\]"):
         A.retime(bezier_table, [-0.1, 0.5])
     with pytest.raises(InvalidInputError, match="mode must be one of"):
