@@ -19,7 +19,7 @@ in metres (or any one unit), angles in radians.
 
 World poses are ``base @ A_1(q_1) @ ... @ A_n(q_n)`` for the link frames and
 that times ``tool`` for the tool (end-effector) frame.  Matrices act on
-column vectors (Eq. B.33), as in :mod:`animtools.transforms`.
+column vectors (Eq. B.33), as in :mod:`animtools.maths`.
 """
 
 import csv
@@ -27,9 +27,11 @@ import io
 import json
 import math
 import numbers
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import as_float_array, describe
 from ..errors import InvalidInputError
@@ -73,13 +75,48 @@ def _convention(value):
     return value
 
 
-def link_transform(a, alpha, d, theta, convention="modified"):
-    """The 4x4 link transform of one DH row; arguments broadcast to (...).
+def link_transform(a: npt.ArrayLike, alpha: npt.ArrayLike, d: npt.ArrayLike, theta: npt.ArrayLike,
+                   convention: str = "modified") -> np.ndarray:
+    """The 4x4 link transform of one DH row (Eq. B.63).
 
     ``"modified"`` is Eq. B.63 with its first factor read as ``Tx(a_i)``
     (ERRATA): ``M = Tx(a_i) Rx(alpha_i) Tz(d_{i+1}) Rz(theta_{i+1})``, which
     maps points of frame i+1 into frame i.  ``"standard"`` is
-    ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``.  Returns (..., 4, 4).
+    ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``.
+
+    Parameters
+    ----------
+    a, alpha, d, theta : (...) array_like
+        Link length, link twist (radians), link offset and joint angle
+        (radians) of the row; the four broadcast against each other.
+    convention : {"modified", "standard"}, optional
+        Which product of screws the row stands for.
+
+    Returns
+    -------
+    (..., 4, 4) ndarray
+        The homogeneous link transforms, one per broadcast entry.
+
+    Raises
+    ------
+    InvalidInputError
+        If the convention is unknown or a parameter is not numeric or not
+        finite.
+
+    Examples
+    --------
+    A link of length 1 twisted 90 degrees about it, then 0.5 along the new z:
+
+    >>> import numpy as np
+    >>> from animtools import kinematics
+    >>> m = kinematics.link_transform(1.0, np.pi / 2, 0.5, 0.0)
+    >>> print(np.round(m, 6) + 0.0)
+    [[ 1.   0.   0.   1. ]
+     [ 0.   0.  -1.  -0.5]
+     [ 0.   1.   0.   0. ]
+     [ 0.   0.   0.   1. ]]
+    >>> kinematics.link_transform([0.0, 1.0, 2.0], 0.0, 0.0, 0.0).shape
+    (3, 4, 4)
     """
     convention = _convention(convention)
     a = as_float_array(a, "a")
@@ -144,7 +181,46 @@ class Joint:
 
     For a revolute joint ``theta`` is the joint offset and ``q`` is added to
     it; for a prismatic joint ``q`` is added to ``d``.  ``min <= q <= max``;
-    infinite limits mean unbounded.
+    infinite limits mean unbounded.  The fields are also the constructor's
+    keyword arguments; instances are immutable (see :meth:`replace`).
+
+    Attributes
+    ----------
+    a : float
+        Link length (in the modified convention, of the link leading *to*
+        this joint).
+    alpha : float
+        Link twist in radians, about the same x-axis as ``a``.
+    d : float
+        Link offset along the joint's z-axis; for a prismatic joint the
+        value at ``q = 0``.
+    theta : float
+        Joint angle about the joint's z-axis in radians; for a revolute
+        joint the value at ``q = 0``.
+    type : {"revolute", "prismatic"}
+        Whether ``q`` turns the joint (adds to ``theta``) or slides it (adds
+        to ``d``).
+    min, max : float
+        Bounds on ``q``; ``-inf``/``inf`` (or None, given to the
+        constructor) mean unbounded.
+    name : str
+        The joint's name; file formats and rigs require it to be unique
+        within a chain.
+
+    Raises
+    ------
+    InvalidInputError
+        If the type is unknown, the name is not a string, a DH parameter is
+        not a finite number, a limit is NaN, or ``min > max``.
+
+    Examples
+    --------
+    >>> from animtools import kinematics
+    >>> elbow = kinematics.Joint(a=0.5, name="elbow", min=-1.0, max=1.0)
+    >>> elbow.type, elbow.a, elbow.max
+    ('revolute', 0.5, 1.0)
+    >>> elbow.replace(type="prismatic").to_dict()["type"]
+    'prismatic'
     """
 
     a: float = 0.0
@@ -173,12 +249,30 @@ class Joint:
         object.__setattr__(self, "min", low)
         object.__setattr__(self, "max", high)
 
-    def replace(self, **changes):
-        """A copy with some fields changed (validated again)."""
+    def replace(self, **changes: object) -> "Joint":
+        """A copy with some fields changed (validated again).
+
+        Parameters
+        ----------
+        **changes
+            New values of fields, by name.
+
+        Returns
+        -------
+        Joint
+            The changed copy; this joint is left as it is.
+        """
         return replace(self, **changes)
 
-    def to_dict(self):
-        """The joint as the JSON object of the table format (limits omitted when infinite)."""
+    def to_dict(self) -> dict:
+        """The joint as the JSON object of the table format.
+
+        Returns
+        -------
+        dict
+            Keys ``name, type, a, alpha, d, theta`` and, where finite,
+            ``min`` and ``max``.
+        """
         out = {"name": self.name, "type": self.type, "a": self.a, "alpha": self.alpha,
                "d": self.d, "theta": self.theta}
         if math.isfinite(self.min):
@@ -188,12 +282,30 @@ class Joint:
         return out
 
     @classmethod
-    def from_dict(cls, data, index=0):
-        """A joint from its JSON object; ``index`` only labels error messages.
+    def from_dict(cls, data: dict, index: int = 0) -> "Joint":
+        """A joint from its JSON object (see :meth:`to_dict`).
 
         Stricter than the constructor, as befits a file: the parameters and
         limits must be numbers (not text that looks like one), the name and
         type text.
+
+        Parameters
+        ----------
+        data : dict
+            The object; missing keys take the field defaults, and a null
+            name or limit counts as missing.
+        index : int, optional
+            The joint's position in its table; it only labels error messages.
+
+        Returns
+        -------
+        Joint
+
+        Raises
+        ------
+        InvalidInputError
+            If ``data`` is not a dict, has an unknown key or a value of the
+            wrong kind, or makes an invalid joint.
         """
         if not isinstance(data, dict):
             raise InvalidInputError(f"joint {index} must be a JSON object, got {type(data).__name__}")
@@ -292,14 +404,104 @@ def _identity():
     return m
 
 
+def _csv_rows(text, max_joints):
+    """The non-blank rows of CSV ``text``, header first; at most ``max_joints`` after it."""
+    reader = csv.reader(io.StringIO(text.removeprefix("\ufeff"), newline=""))
+    rows = []
+    try:
+        for row in reader:
+            if any(cell.strip() for cell in row):
+                rows.append(row)
+                if len(rows) > max_joints + 1:
+                    raise _too_many_joints(f"more than {max_joints}", max_joints, "the CSV table")
+    except csv.Error as exc:
+        raise InvalidInputError(f"CSV DH table cannot be read at line {reader.line_num}: {exc}") from None
+    if not rows:
+        raise InvalidInputError("CSV DH table is empty")
+    return rows
+
+
+def _csv_header(row):
+    """The column names of a CSV header row, each known and named once."""
+    header = [cell.strip() for cell in row]
+    missing = [c for c in ("a", "alpha", "d", "theta") if c not in header]
+    unknown = [c for c in header if c not in CSV_COLUMNS]
+    if missing or unknown:
+        raise InvalidInputError(
+            f"CSV header must name columns from {list(CSV_COLUMNS)} including a, alpha, d, theta;"
+            f" missing {missing}, unknown {_shown_keys(unknown)}")
+    repeated = sorted({c for c in header if header.count(c) > 1})
+    if repeated:
+        raise InvalidInputError(f"CSV header names column(s) {repeated} more than once")
+    return header
+
+
+def _csv_joint(header, row, index):
+    """The joint of CSV row ``index + 1`` (the header is row 0); empty cells take the defaults."""
+    if len(row) != len(header):
+        raise InvalidInputError(f"CSV row {index + 1} has {len(row)} cells, the header {len(header)}")
+    cells = dict(zip(header, row))
+    record = {"name": cells.get("name", ""), "type": cells.get("type", "").strip() or "revolute"}
+    for key in ("a", "alpha", "d", "theta", "min", "max"):
+        cell = cells.get(key, "").strip()
+        if cell:
+            try:
+                record[key] = float(cell)
+            except ValueError:
+                raise InvalidInputError(
+                    f"CSV row {index + 1}: {key} must be a number, got {_shown(cell)}") from None
+    try:
+        return Joint.from_dict(record, index)
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"CSV row {index + 1}: {str(exc).removeprefix(f'joint {index}: ')}") from None
+
+
 @dataclass(frozen=True, eq=False)
 class DHChain:
     """A serial chain of DH joints with a base and a tool transform (B.4).
 
-    ``joints`` is a non-empty tuple of :class:`Joint`; ``base`` maps frame 0
-    into the world, ``tool`` maps the tool frame into frame n.  Both are
-    stored as read-only float64 4x4 arrays.  Instances are immutable;
-    ``replace`` returns a changed copy.
+    World poses are ``base @ A_1(q_1) @ ... @ A_n(q_n)`` for the link
+    frames and that times ``tool`` for the tool (end-effector) frame.  The
+    fields are also the constructor's arguments.  Instances are immutable
+    and compare (and hash) by value; :meth:`replace` returns a changed copy.
+
+    Attributes
+    ----------
+    joints : tuple of Joint
+        The rows of the table, at least one (a single :class:`Joint` or any
+        iterable of them is accepted and stored as a tuple).
+    convention : {"modified", "standard"}
+        How the rows are read (see :func:`link_transform`).
+    base : (4, 4) ndarray
+        Maps frame 0 into the world (the chain's parent space); identity by
+        default.  Stored as a read-only float64 array.
+    tool : (4, 4) ndarray
+        Maps the tool frame into frame n; identity by default.  Stored as a
+        read-only float64 array.
+    name : str
+        A label, written to and read from JSON tables.
+
+    Raises
+    ------
+    InvalidInputError
+        If there is no joint, a joint is not a :class:`Joint`, the
+        convention is unknown, ``base`` or ``tool`` is not one homogeneous
+        4x4 transform, or the name is not a string.
+
+    Examples
+    --------
+    A two-link planar arm, links of 1 and 0.5 (the second in the tool):
+
+    >>> import numpy as np
+    >>> from animtools import kinematics
+    >>> tool = np.eye(4)
+    >>> tool[0, 3] = 0.5
+    >>> arm = kinematics.DHChain(
+    ...     (kinematics.Joint(name="shoulder"), kinematics.Joint(a=1.0, name="elbow")), tool=tool)
+    >>> arm.n, arm.convention
+    (2, 'modified')
+    >>> print(np.round(arm.tool_pose([np.pi / 2, -np.pi / 2])[:3, 3], 6) + 0.0)
+    [0.5 1.  0. ]
     """
 
     joints: tuple
@@ -341,23 +543,35 @@ class DHChain:
     def __hash__(self):
         return hash(self._key())
 
-    def replace(self, **changes):
-        """A copy with some fields changed (validated again)."""
+    def replace(self, **changes: object) -> "DHChain":
+        """A copy with some fields changed (validated again).
+
+        Parameters
+        ----------
+        **changes
+            New values of fields (``joints``, ``convention``, ``base``,
+            ``tool``, ``name``), by name.
+
+        Returns
+        -------
+        DHChain
+            The changed copy; this chain is left as it is.
+        """
         return replace(self, **changes)
 
     @property
-    def n(self):
+    def n(self) -> int:
         """Number of joints (degrees of freedom)."""
         return len(self.joints)
 
     @property
-    def lower(self):
-        """Lower joint limits (n,); ``-inf`` where unbounded."""
+    def lower(self) -> np.ndarray:
+        """Lower joint limits (n,), read-only; ``-inf`` where unbounded."""
         return self._columns["min"]
 
     @property
-    def upper(self):
-        """Upper joint limits (n,); ``inf`` where unbounded."""
+    def upper(self) -> np.ndarray:
+        """Upper joint limits (n,), read-only; ``inf`` where unbounded."""
         return self._columns["max"]
 
     # --- kinematics ----------------------------------------------------------
@@ -381,17 +595,63 @@ class DHChain:
         alpha = np.broadcast_to(c["alpha"][column], q.shape)
         return _links(a, alpha, d, theta, self.convention)
 
-    def link_transforms(self, q):
-        """The n link transforms ``A_i(q_i)`` (..., n, 4, 4) of Eq. B.63 (or standard DH)."""
+    def link_transforms(self, q: npt.ArrayLike) -> np.ndarray:
+        """The n link transforms ``A_i(q_i)`` of Eq. B.63 (or standard DH).
+
+        Parameters
+        ----------
+        q : (..., n) array_like
+            Joint variables.
+
+        Returns
+        -------
+        (..., n, 4, 4) ndarray
+            ``A_i`` maps frame i into frame i-1.
+
+        Raises
+        ------
+        InvalidInputError
+            If ``q`` does not have trailing shape (n,) or is not finite.
+        """
         return np.moveaxis(self._joint_major_links(q), 0, -3)
 
-    def forward(self, q, with_tool=False):
-        """World poses of the link frames 0..n, shape (..., n+1, 4, 4).
+    def forward(self, q: npt.ArrayLike, with_tool: bool = False) -> np.ndarray:
+        """Forward kinematics: world poses of the link frames 0..n.
 
         Frame 0 is ``base``; frame i is ``base A_1 ... A_i``.  In the modified
         convention joint i turns about frame i's z-axis, in the standard
-        one about frame i-1's.  With ``with_tool`` the tool frame
-        ``frame_n @ tool`` is appended, giving (..., n+2, 4, 4).
+        one about frame i-1's.
+
+        Parameters
+        ----------
+        q : (..., n) array_like
+            Joint variables (radians for revolute joints, lengths for
+            prismatic ones); limits are not enforced here.
+        with_tool : bool, optional
+            Append the tool frame ``frame_n @ tool``.
+
+        Returns
+        -------
+        (..., n+1, 4, 4) ndarray
+            The frames, or (..., n+2, 4, 4) with ``with_tool``.
+
+        Raises
+        ------
+        InvalidInputError
+            If ``q`` does not have trailing shape (n,) or is not finite.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from animtools import kinematics
+        >>> arm = kinematics.planar_arm([1.0, 0.5])
+        >>> frames = arm.forward([np.pi / 2, 0.0])
+        >>> frames.shape
+        (3, 4, 4)
+        >>> print(np.round(frames[-1, :3, 3], 6) + 0.0)
+        [0. 1. 0.]
+        >>> arm.forward(np.zeros((10, 2)), with_tool=True).shape
+        (10, 4, 4, 4)
         """
         links = self._joint_major_links(q)
         batch = links.shape[1:-2]
@@ -408,18 +668,73 @@ class DHChain:
         frames[..., 3, :] = (0.0, 0.0, 0.0, 1.0)
         return frames
 
-    def tool_pose(self, q):
-        """World pose of the tool frame, ``base A_1 ... A_n tool`` (..., 4, 4)."""
+    def tool_pose(self, q: npt.ArrayLike) -> np.ndarray:
+        """World pose of the tool frame, ``base A_1 ... A_n tool``.
+
+        Parameters
+        ----------
+        q : (..., n) array_like
+            Joint variables.
+
+        Returns
+        -------
+        (..., 4, 4) ndarray
+            The tool poses.
+
+        Raises
+        ------
+        InvalidInputError
+            If ``q`` does not have trailing shape (n,) or is not finite.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from animtools import kinematics
+        >>> arm = kinematics.planar_arm([1.0, 0.5])
+        >>> print(np.round(arm.tool_pose([0.0, np.pi / 2])[:3, 3], 6) + 0.0)
+        [1.  0.5 0. ]
+        """
         return self.forward(q, with_tool=True)[..., -1, :, :]
 
-    def jacobian(self, q):
-        """Geometric Jacobian of the tool frame's origin, shape (..., 6, n).
+    def jacobian(self, q: npt.ArrayLike) -> np.ndarray:
+        """Geometric Jacobian of the tool frame's origin (B.1.2, B.4).
 
         Rows 0-2 are the linear velocity of the tool point, rows 3-5 the
         angular velocity, both in world (base-parent) coordinates, per unit
         joint rate.  A revolute joint with world axis z through p gives
         ``[z x (p_tool - p); z]``, a prismatic one ``[z; 0]``.  The angular
         rows assume ``base`` is a rigid motion.
+
+        Parameters
+        ----------
+        q : (..., n) array_like
+            Joint variables.
+
+        Returns
+        -------
+        (..., 6, n) ndarray
+            Column i is the tool's velocity twist per unit rate of joint i.
+
+        Raises
+        ------
+        InvalidInputError
+            If ``q`` does not have trailing shape (n,) or is not finite.
+
+        Examples
+        --------
+        Stretched out along x, both joints of a planar arm move the hand
+        along y, the shoulder three times as fast as the elbow:
+
+        >>> import numpy as np
+        >>> from animtools import kinematics
+        >>> arm = kinematics.planar_arm([1.0, 0.5])
+        >>> print(np.round(arm.jacobian([0.0, 0.0]), 6) + 0.0)
+        [[0.  0. ]
+         [1.5 0.5]
+         [0.  0. ]
+         [0.  0. ]
+         [0.  0. ]
+         [1.  1. ]]
         """
         frames = self.forward(q, with_tool=True)
         # Joint i's axis is the z-axis of frame i (modified: the link
@@ -437,20 +752,68 @@ class DHChain:
         angular = np.where(prismatic, 0.0, z)
         return np.swapaxes(np.concatenate((linear, angular), axis=-1), -1, -2)
 
-    def within_limits(self, q):
-        """True where every joint variable lies in [min, max]; shape (...)."""
+    def within_limits(self, q: npt.ArrayLike) -> np.ndarray:
+        """True where every joint variable lies in [min, max].
+
+        Parameters
+        ----------
+        q : (..., n) array_like
+            Joint variables.
+
+        Returns
+        -------
+        (...) ndarray of bool
+        """
         q = self._q(q)
         return np.all((q >= self.lower) & (q <= self.upper), axis=-1)
 
-    def clamp(self, q):
-        """``q`` clipped into the joint limits."""
+    def clamp(self, q: npt.ArrayLike) -> np.ndarray:
+        """``q`` clipped into the joint limits.
+
+        Parameters
+        ----------
+        q : (..., n) array_like
+            Joint variables.
+
+        Returns
+        -------
+        (..., n) ndarray
+            Each variable moved to the nearest value within its limits.
+
+        Examples
+        --------
+        >>> from animtools import kinematics
+        >>> arm = kinematics.planar_arm([1.0, 0.5])
+        >>> arm = arm.replace(joints=(arm.joints[0].replace(min=-1.0, max=1.0), arm.joints[1]))
+        >>> bool(arm.within_limits([2.0, 5.0])), arm.clamp([2.0, 5.0]).tolist()
+        (False, [1.0, 5.0])
+        """
         return np.clip(self._q(q), self.lower, self.upper)
 
-    def joint_indices(self, joints=None):
-        """Positions (k,) of the selected joints: names, indices, or None for all.
+    def joint_indices(self, joints: str | int | Sequence[str | int] | None = None) -> np.ndarray:
+        """Positions of the selected joints in the table.
 
-        A name must match exactly one joint; negative indices count from the
-        end; a joint may not be selected twice (it would count its axis twice).
+        Parameters
+        ----------
+        joints : str, int, sequence of str or int, or None, optional
+            Names or indices of joints, or None for all.  A name must match
+            exactly one joint; negative indices count from the end; a joint
+            may not be selected twice (it would count its axis twice).
+
+        Returns
+        -------
+        (k,) ndarray of int
+
+        Raises
+        ------
+        InvalidInputError
+            If a name or index selects no joint or a joint twice.
+
+        Examples
+        --------
+        >>> from animtools import kinematics
+        >>> kinematics.planar_arm().joint_indices(["C", 0]).tolist()
+        [2, 0]
         """
         if joints is None:
             return np.arange(self.n)
@@ -477,15 +840,45 @@ class DHChain:
             raise InvalidInputError(f"joints selects a joint twice: {', '.join(describe(j) for j in joints)}")
         return np.array(out)
 
-    def rotational_rank(self, q, joints=None, tolerance=1e-9):
-        """Rank of the angular rows of the Jacobian over some joints, shape (...).
+    def rotational_rank(self, q: npt.ArrayLike, joints: str | int | Sequence[str | int] | None = None,
+                        tolerance: float = 1e-9) -> np.ndarray:
+        """Rank of the angular rows of the Jacobian over some joints.
 
         The angular columns of revolute joints are their unit world axes
         (prismatic columns are zero), so the rank counts how many independent
-        directions those joints can turn the tool about at ``q``.  Singular
-        values at or below ``tolerance`` count as zero; for two axes the
-        smallest singular value is about the sine of the angle between them.
+        directions those joints can turn the tool about at ``q``.
         This is the test for the gimbal lock of B.4.3.
+
+        Parameters
+        ----------
+        q : (..., n) array_like
+            Joint variables.
+        joints : str, int, sequence of str or int, or None, optional
+            The joints to consider (see :meth:`joint_indices`); None for all.
+        tolerance : float, optional
+            Singular values at or below it count as zero; for two axes the
+            smallest singular value is about the sine of the angle between
+            them.
+
+        Returns
+        -------
+        (...) ndarray of int
+
+        Raises
+        ------
+        InvalidInputError
+            If ``tolerance`` is negative or not finite, or ``q`` or
+            ``joints`` is invalid.
+
+        Examples
+        --------
+        The three axes of the book's ball joint are independent at q = 0:
+
+        >>> import numpy as np
+        >>> from animtools import kinematics
+        >>> arm = kinematics.PRESETS["ball_and_socket"]
+        >>> int(arm.rotational_rank(np.zeros(arm.n), ("B1", "B2", "B3")))
+        3
         """
         tolerance = _finite_number(tolerance, "tolerance")
         if tolerance < 0:
@@ -497,7 +890,7 @@ class DHChain:
 
     # --- conventions ---------------------------------------------------------
 
-    def converted(self, convention):
+    def converted(self, convention: str) -> "DHChain":
         """The same mechanism in the other DH convention (same tool poses).
 
         Writing the standard product ``prod Rz(th_i) Tz(d_i) Tx(a_i) Rx(al_i)``
@@ -506,6 +899,31 @@ class DHChain:
         and takes the previous row's a and alpha; the last row's screw moves
         into the tool.  The reverse moves the first row's into the base.
         Link frames differ between the two; joint axes and the tool do not.
+
+        Parameters
+        ----------
+        convention : {"modified", "standard"}
+            The convention wanted.
+
+        Returns
+        -------
+        DHChain
+            This chain if it is already in ``convention``.
+
+        Raises
+        ------
+        InvalidInputError
+            If the convention is unknown.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from animtools import kinematics
+        >>> puma = kinematics.PRESETS["puma560"]
+        >>> modified = puma.converted("modified")
+        >>> q = np.linspace(-1.0, 1.0, 6)
+        >>> modified.convention, bool(np.allclose(modified.tool_pose(q), puma.tool_pose(q)))
+        ('modified', True)
         """
         convention = _convention(convention)
         if convention == self.convention:
@@ -524,8 +942,15 @@ class DHChain:
 
     # --- import / export -----------------------------------------------------
 
-    def to_dict(self):
-        """The table as a JSON-ready dict (lengths in metres, angles in radians)."""
+    def to_dict(self) -> dict:
+        """The table as a JSON-ready dict (lengths in metres, angles in radians).
+
+        Returns
+        -------
+        dict
+            Keys ``convention``, ``name`` (if not empty), ``joints`` (a list
+            of :meth:`Joint.to_dict`), ``base`` and ``tool`` (lists of rows).
+        """
         out = {"convention": self.convention}
         if self.name:
             out["name"] = self.name
@@ -534,17 +959,55 @@ class DHChain:
         out["tool"] = self.tool.tolist()
         return out
 
-    def to_json(self, indent=2):
-        """The table as a JSON string; floats are written so they read back exactly."""
+    def to_json(self, indent: int | None = 2) -> str:
+        """The table as a JSON string; floats are written so they read back exactly.
+
+        Parameters
+        ----------
+        indent : int or None, optional
+            Spaces per nesting level, as for :func:`json.dumps`; None writes
+            one line.
+
+        Returns
+        -------
+        str
+            The text of :meth:`to_dict`; :meth:`from_json` reads it back.
+
+        Examples
+        --------
+        >>> from animtools import kinematics
+        >>> arm = kinematics.planar_arm([1.0, 0.5])
+        >>> text = arm.to_json()
+        >>> text.splitlines()[1]
+        '  "convention": "modified",'
+        >>> kinematics.DHChain.from_json(text) == arm
+        True
+        """
         return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
 
     @classmethod
-    def from_dict(cls, data, *, max_joints=None):
-        """A chain from the dict form of the JSON table format.
+    def from_dict(cls, data: dict, *, max_joints: int | None = None) -> "DHChain":
+        """A chain from the dict form of the JSON table format (see :meth:`to_dict`).
 
-        Anything wrong with it raises :class:`InvalidInputError`: wrong
-        types, unknown keys, non-finite numbers, two joints with one name,
-        more than ``max_joints`` joints.
+        Parameters
+        ----------
+        data : dict
+            The table; ``joints`` is required, ``convention`` defaults to
+            ``"modified"``, ``base`` and ``tool`` (lists of four rows of
+            four numbers) to the identity, ``name`` to ``""``.
+        max_joints : int or None, optional
+            The most joints accepted; None means :data:`MAX_FILE_JOINTS`.
+
+        Returns
+        -------
+        DHChain
+
+        Raises
+        ------
+        InvalidInputError
+            For anything wrong with the table: wrong types, unknown keys,
+            non-finite numbers, two joints with one name, more than
+            ``max_joints`` joints.
         """
         if not isinstance(data, dict):
             raise InvalidInputError(f"a DH table must be a JSON object, got {type(data).__name__}")
@@ -572,11 +1035,34 @@ class DHChain:
                    _file_matrix(data.get("tool"), "tool"), name)
 
     @classmethod
-    def from_json(cls, data, *, max_joints=None):
+    def from_json(cls, data: str | bytes | bytearray | dict, *, max_joints: int | None = None) -> "DHChain":
         """A chain from a JSON string (or bytes), or from its dict form.
 
-        A leading byte-order mark is allowed.  Whatever the text, the result
-        is a chain or an :class:`InvalidInputError`.
+        Parameters
+        ----------
+        data : str, bytes, bytearray or dict
+            The text written by :meth:`to_json` (a leading byte-order mark
+            is allowed), or the dict of :meth:`from_dict`.
+        max_joints : int or None, optional
+            The most joints accepted; None means :data:`MAX_FILE_JOINTS`.
+
+        Returns
+        -------
+        DHChain
+
+        Raises
+        ------
+        InvalidInputError
+            Whatever is wrong with the text: it is not JSON, is nested too
+            deeply, or is not a valid table (see :meth:`from_dict`).
+
+        Examples
+        --------
+        >>> from animtools import kinematics
+        >>> text = '{"joints": [{"name": "hinge"}, {"name": "slide", "type": "prismatic", "a": 0.5}]}'
+        >>> chain = kinematics.DHChain.from_json(text)
+        >>> [joint.type for joint in chain.joints], chain.joints[1].a
+        (['revolute', 'prismatic'], 0.5)
         """
         if isinstance(data, str):
             data = data.removeprefix("\ufeff")
@@ -589,12 +1075,25 @@ class DHChain:
                 raise InvalidInputError(f"DH table is not valid JSON: {str(exc)[:200]}") from None
         return cls.from_dict(data, max_joints=max_joints)
 
-    def to_csv(self):
+    def to_csv(self) -> str:
         """The joint rows as CSV with header ``name,type,a,alpha,d,theta,min,max``.
 
         Base, tool and convention are not part of the rows; keep them in the
-        JSON form or pass them to :func:`from_csv`.  Unbounded limits are
+        JSON form or pass them to :meth:`from_csv`.  Unbounded limits are
         empty cells; numbers are written with ``repr`` so they read back exactly.
+
+        Returns
+        -------
+        str
+            The header and one line per joint, each ending in a newline.
+
+        Examples
+        --------
+        >>> from animtools import kinematics
+        >>> print(kinematics.planar_arm([1.0, 0.5]).to_csv(), end="")
+        name,type,a,alpha,d,theta,min,max
+        A,revolute,0.0,0.0,0.0,0.0,,
+        B,revolute,1.0,0.0,0.0,0.0,,
         """
         buffer = io.StringIO()
         # The writer leaves a carriage return in a name unquoted (Python 3.11),
@@ -609,83 +1108,179 @@ class DHChain:
         return buffer.getvalue()
 
     @classmethod
-    def from_csv(cls, text, convention="modified", base=None, tool=None, name="", *, max_joints=None):
+    def from_csv(cls, text: str, convention: str = "modified", base: npt.ArrayLike | None = None,
+                 tool: npt.ArrayLike | None = None, name: str = "", *,
+                 max_joints: int | None = None) -> "DHChain":
         """A chain from CSV joint rows (see :meth:`to_csv`) plus the non-row parts.
 
-        A leading byte-order mark is allowed; blank rows are skipped.  Whatever
-        the text, the result is a chain or an :class:`InvalidInputError`
-        (which names the row): a cell that is not a number, a row with the
-        wrong number of cells, a cell longer than ``csv.field_size_limit()``,
-        more than ``max_joints`` rows, two joints with one name.
+        Parameters
+        ----------
+        text : str
+            A header naming columns from ``name, type, a, alpha, d, theta,
+            min, max`` (``a, alpha, d, theta`` required), then one row per
+            joint; empty cells take the :class:`Joint` defaults.  A leading
+            byte-order mark is allowed; blank rows are skipped.
+        convention : {"modified", "standard"}, optional
+            How the rows are read.
+        base, tool : (4, 4) array_like or None, optional
+            The chain's base and tool transforms; None means identity.
+        name : str, optional
+            The chain's name.
+        max_joints : int or None, optional
+            The most rows accepted; None means :data:`MAX_FILE_JOINTS`.
+
+        Returns
+        -------
+        DHChain
+
+        Raises
+        ------
+        InvalidInputError
+            Whatever the text, the result is a chain or this error (which
+            names the row): a cell that is not a number, a row with the
+            wrong number of cells, a cell longer than
+            ``csv.field_size_limit()``, more than ``max_joints`` rows, two
+            joints with one name.
+
+        Examples
+        --------
+        >>> from animtools import kinematics
+        >>> chain = kinematics.DHChain.from_csv("a,alpha,d,theta,max\\n0,0,0,0,1.5\\n1,0,0,0,\\n")
+        >>> chain.n, chain.upper.tolist()
+        (2, [1.5, inf])
         """
         if not isinstance(text, str):
             raise InvalidInputError(f"CSV text must be a string, got {type(text).__name__}")
-        max_joints = MAX_FILE_JOINTS if max_joints is None else max_joints
-        reader = csv.reader(io.StringIO(text.removeprefix("\ufeff"), newline=""))
-        rows = []
-        try:
-            for row in reader:
-                if any(cell.strip() for cell in row):
-                    rows.append(row)
-                    if len(rows) > max_joints + 1:
-                        raise _too_many_joints(f"more than {max_joints}", max_joints, "the CSV table")
-        except csv.Error as exc:
-            raise InvalidInputError(f"CSV DH table cannot be read at line {reader.line_num}: {exc}") from None
-        if not rows:
-            raise InvalidInputError("CSV DH table is empty")
-        header = [cell.strip() for cell in rows[0]]
-        missing = [c for c in ("a", "alpha", "d", "theta") if c not in header]
-        unknown = [c for c in header if c not in CSV_COLUMNS]
-        if missing or unknown:
-            raise InvalidInputError(
-                f"CSV header must name columns from {list(CSV_COLUMNS)} including a, alpha, d, theta;"
-                f" missing {missing}, unknown {_shown_keys(unknown)}")
-        repeated = sorted({c for c in header if header.count(c) > 1})
-        if repeated:
-            raise InvalidInputError(f"CSV header names column(s) {repeated} more than once")
+        rows = _csv_rows(text, MAX_FILE_JOINTS if max_joints is None else max_joints)
+        header = _csv_header(rows[0])
         if not rows[1:]:
             raise InvalidInputError("a DH chain needs at least one joint; the CSV table has no rows")
-        joints = []
-        for i, row in enumerate(rows[1:]):
-            if len(row) != len(header):
-                raise InvalidInputError(f"CSV row {i + 1} has {len(row)} cells, the header {len(header)}")
-            cells = dict(zip(header, row))
-            record = {"name": cells.get("name", ""), "type": cells.get("type", "").strip() or "revolute"}
-            for key in ("a", "alpha", "d", "theta", "min", "max"):
-                cell = cells.get(key, "").strip()
-                if cell:
-                    try:
-                        record[key] = float(cell)
-                    except ValueError:
-                        raise InvalidInputError(
-                            f"CSV row {i + 1}: {key} must be a number, got {_shown(cell)}") from None
-            try:
-                joints.append(Joint.from_dict(record, i))
-            except InvalidInputError as exc:
-                raise InvalidInputError(f"CSV row {i + 1}: {str(exc).removeprefix(f'joint {i}: ')}") from None
+        joints = [_csv_joint(header, row, i) for i, row in enumerate(rows[1:])]
         joints = _checked_file_joints(joints, lambda k: f"CSV row {k + 1}")
         return cls(joints, convention,
                    np.eye(4) if base is None else base,
                    np.eye(4) if tool is None else tool, name)
 
 
-def to_json(chain, indent=2):
-    """``chain.to_json(indent)``: the table as a JSON string."""
+def to_json(chain: DHChain, indent: int | None = 2) -> str:
+    """The table of ``chain`` as a JSON string (:meth:`DHChain.to_json`).
+
+    Parameters
+    ----------
+    chain : DHChain
+        The chain to write: its rows, convention, base, tool and name.
+    indent : int or None, optional
+        Spaces per nesting level; None writes one line.
+
+    Returns
+    -------
+    str
+        Text that :func:`from_json` reads back to an equal chain.
+
+    Examples
+    --------
+    >>> from animtools import kinematics
+    >>> text = kinematics.to_json(kinematics.PRESETS["ur5"], indent=None)
+    >>> text[:50]
+    '{"convention": "standard", "name": "UR5", "joints"'
+    """
     return chain.to_json(indent)
 
 
-def from_json(data, *, max_joints=None):
-    """``DHChain.from_json``: a chain from a JSON string or dict."""
+def from_json(data: str | bytes | bytearray | dict, *, max_joints: int | None = None) -> DHChain:
+    """A chain from a JSON string, bytes or dict (:meth:`DHChain.from_json`).
+
+    Parameters
+    ----------
+    data : str, bytes, bytearray or dict
+        The text written by :func:`to_json` (a leading byte-order mark is
+        allowed), or its parsed dict.
+    max_joints : int or None, optional
+        The most joints accepted; None means :data:`MAX_FILE_JOINTS`.
+
+    Returns
+    -------
+    DHChain
+
+    Raises
+    ------
+    InvalidInputError
+        Whatever is wrong with the text or the table.
+
+    Examples
+    --------
+    >>> from animtools import kinematics
+    >>> panda = kinematics.PRESETS["panda"]
+    >>> kinematics.from_json(kinematics.to_json(panda)) == panda
+    True
+    >>> kinematics.from_json('{"joints": []}')
+    Traceback (most recent call last):
+        ...
+    animtools.errors.InvalidInputError: a DH chain needs at least one joint; the table is empty
+    """
     return DHChain.from_json(data, max_joints=max_joints)
 
 
-def to_csv(chain):
-    """``chain.to_csv()``: the joint rows as CSV."""
+def to_csv(chain: DHChain) -> str:
+    """The joint rows of ``chain`` as CSV (:meth:`DHChain.to_csv`).
+
+    Base, tool, convention and name are not part of the rows.
+
+    Parameters
+    ----------
+    chain : DHChain
+        The chain whose rows to write.
+
+    Returns
+    -------
+    str
+        The header ``name,type,a,alpha,d,theta,min,max`` and one line per
+        joint; unbounded limits are empty cells.
+
+    Examples
+    --------
+    >>> from animtools import kinematics
+    >>> print(kinematics.to_csv(kinematics.planar_arm([2.0])), end="")
+    name,type,a,alpha,d,theta,min,max
+    A,revolute,0.0,0.0,0.0,0.0,,
+    """
     return chain.to_csv()
 
 
-def from_csv(text, convention="modified", base=None, tool=None, name="", *, max_joints=None):
-    """``DHChain.from_csv``: a chain from CSV joint rows."""
+def from_csv(text: str, convention: str = "modified", base: npt.ArrayLike | None = None,
+             tool: npt.ArrayLike | None = None, name: str = "", *, max_joints: int | None = None) -> DHChain:
+    """A chain from CSV joint rows plus the non-row parts (:meth:`DHChain.from_csv`).
+
+    Parameters
+    ----------
+    text : str
+        A header naming columns from ``name, type, a, alpha, d, theta, min,
+        max`` (``a, alpha, d, theta`` required), then one row per joint.
+    convention : {"modified", "standard"}, optional
+        How the rows are read.
+    base, tool : (4, 4) array_like or None, optional
+        The chain's base and tool transforms; None means identity.
+    name : str, optional
+        The chain's name.
+    max_joints : int or None, optional
+        The most rows accepted; None means :data:`MAX_FILE_JOINTS`.
+
+    Returns
+    -------
+    DHChain
+
+    Raises
+    ------
+    InvalidInputError
+        Whatever is wrong with the text; the message names the row.
+
+    Examples
+    --------
+    >>> from animtools import kinematics
+    >>> puma = kinematics.PRESETS["puma560"]
+    >>> kinematics.from_csv(kinematics.to_csv(puma), "standard", name="Puma 560") == puma
+    True
+    """
     return DHChain.from_csv(text, convention, base, tool, name, max_joints=max_joints)
 
 
@@ -703,13 +1298,39 @@ def _tx(a):
     return m
 
 
-def planar_arm(lengths=(1.0, 1.0, 1.0)):
+def planar_arm(lengths: Sequence[float] = (1.0, 1.0, 1.0)) -> DHChain:
     """The book's planar arm (Fig. B.29, Table B.3) with any number of links.
 
     Table B.3 gives joint B the length LA and C the length LB (modified
     rows: each row holds the link leading *to* its joint); the last link's
     length LC, which joins nothing (B.4.4), becomes the tool ``Tx(LC)`` so
     the tool sits at the hand.
+
+    Parameters
+    ----------
+    lengths : sequence of float, optional
+        The link lengths LA, LB, ..., at least one.  The joints are named
+        ``A, B, C, ...`` (``J26, J27, ...`` after ``Z``).
+
+    Returns
+    -------
+    DHChain
+        Revolute joints about parallel z-axes, modified convention.
+
+    Raises
+    ------
+    InvalidInputError
+        If there is no length or a length is not a finite number.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import kinematics
+    >>> arm = kinematics.planar_arm([1.0, 0.5, 0.25])
+    >>> [joint.name for joint in arm.joints], [joint.a for joint in arm.joints]
+    (['A', 'B', 'C'], [0.0, 1.0, 0.5])
+    >>> print(np.round(arm.tool_pose(np.zeros(3))[:3, 3], 6) + 0.0)
+    [1.75 0.   0.  ]
     """
     lengths = [_finite_number(v, "link length") for v in lengths]
     if not lengths:
@@ -719,7 +1340,9 @@ def planar_arm(lengths=(1.0, 1.0, 1.0)):
     return DHChain(joints, "modified", tool=_tx(lengths[-1]), name="planar arm (Table B.3)")
 
 
-def ball_and_socket_joints(a=0.0, alpha=0.0, d=0.0, name="B", limits=None, *, middle_offset=math.pi / 2):
+def ball_and_socket_joints(a: float = 0.0, alpha: float = 0.0, d: float = 0.0, name: str = "B",
+                           limits: Sequence[tuple[float | None, float | None]] | None = None, *,
+                           middle_offset: float = math.pi / 2) -> tuple[Joint, Joint, Joint]:
     """A ball-and-socket joint as three revolute joints, modified rows (B.4.3).
 
     The three 1-DOF joints ``name1, name2, name3`` share one point: the links
@@ -731,11 +1354,37 @@ def ball_and_socket_joints(a=0.0, alpha=0.0, d=0.0, name="B", limits=None, *, mi
     Table B.4's ``90 + theta_B2``), which makes the three axes mutually
     perpendicular at q = 0.
 
-    ``a, alpha, d`` are the incoming link to the first joint (the row's
-    length, twist and offset, as for any modified row).  ``limits`` is None
-    or three ``(min, max)`` pairs bounding q (for the middle joint, q is
-    measured from the offset pose); a None bound means unbounded.
-    Returns a tuple of three :class:`Joint`.
+    Parameters
+    ----------
+    a, alpha, d : float, optional
+        The incoming link to the first joint (the row's length, twist and
+        offset, as for any modified row).
+    name : str, optional
+        Prefix of the three joint names.
+    limits : sequence of three (min, max) pairs, optional
+        Bounds on q of each joint (for the middle joint, q is measured from
+        the offset pose); None, or a None bound, means unbounded.
+    middle_offset : float, optional
+        The middle joint's theta at q = 0, in radians.
+
+    Returns
+    -------
+    tuple of three Joint
+
+    Raises
+    ------
+    InvalidInputError
+        If the name is not a string, a number is not finite, or ``limits``
+        is not three pairs of valid bounds.
+
+    Examples
+    --------
+    >>> from animtools import kinematics
+    >>> hip = kinematics.ball_and_socket_joints(name="hip", limits=[(-1, 1), (None, 0.5), (None, None)])
+    >>> [joint.name for joint in hip]
+    ['hip1', 'hip2', 'hip3']
+    >>> [round(joint.alpha, 6) for joint in hip], [joint.max for joint in hip]
+    ([0.0, 1.570796, 1.570796], [1.0, 0.5, inf])
     """
     if not isinstance(name, str):
         raise InvalidInputError(f"name must be a string, got {describe(name)}")
@@ -756,23 +1405,57 @@ def ball_and_socket_joints(a=0.0, alpha=0.0, d=0.0, name="B", limits=None, *, mi
                  for k, ((ra, ral, rd, rt), (low, high)) in enumerate(zip(rows, bounds)))
 
 
-def gimbal_locked(chain, q, joints=None, tolerance=1e-9):
-    """True where the selected revolute joints have lost a rotational DOF, shape (...).
+def gimbal_locked(chain: DHChain, q: npt.ArrayLike, joints: str | int | Sequence[str | int] | None = None,
+                  tolerance: float = 1e-9) -> np.ndarray:
+    """True where the selected revolute joints have lost a rotational DOF (B.4.3).
 
-    Locked means the angular rows of the Jacobian over ``joints`` (names or
-    indices, None for all) have rank below ``min(3, number of revolute
-    joints selected)``: incrementally changing two of them rotates about
-    one axis (B.4.3).  Select the three joints of one ball, e.g.
-    ``("B1", "B2", "B3")``, to ask about that ball alone; over a whole chain
-    structurally parallel axes (a planar arm) count as locked too.
-    See :meth:`DHChain.rotational_rank` for ``tolerance``.
+    Locked means the angular rows of the Jacobian over ``joints`` have rank
+    below ``min(3, number of revolute joints selected)``: incrementally
+    changing two of them rotates about one axis.  Select the three joints
+    of one ball, e.g. ``("B1", "B2", "B3")``, to ask about that ball alone;
+    over a whole chain structurally parallel axes (a planar arm) count as
+    locked too.
+
+    Parameters
+    ----------
+    chain : DHChain
+        The chain.
+    q : (..., n) array_like
+        Joint variables.
+    joints : str, int, sequence of str or int, or None, optional
+        Names or indices of the joints to consider; None for all.
+    tolerance : float, optional
+        See :meth:`DHChain.rotational_rank`.
+
+    Returns
+    -------
+    (...) ndarray of bool
+
+    Raises
+    ------
+    InvalidInputError
+        If ``q``, ``joints`` or ``tolerance`` is invalid.
+
+    Examples
+    --------
+    The book's ball joint locks when its middle angle undoes the 90 degree
+    offset, lining up the first and third axes:
+
+    >>> import numpy as np
+    >>> from animtools import kinematics
+    >>> arm = kinematics.PRESETS["ball_and_socket"]
+    >>> ball = ("B1", "B2", "B3")
+    >>> bool(kinematics.gimbal_locked(arm, np.zeros(5), ball))
+    False
+    >>> bool(kinematics.gimbal_locked(arm, [0.0, 0.0, -np.pi / 2, 0.0, 0.0], ball))
+    True
     """
     index = chain.joint_indices(joints)
     revolute = sum(chain.joints[i].type == "revolute" for i in index)
     return chain.rotational_rank(q, index, tolerance) < min(3, revolute)
 
 
-def ball_and_socket_arm(la=1.0, lb=1.0, lc=1.0):
+def ball_and_socket_arm(la: float = 1.0, lb: float = 1.0, lc: float = 1.0) -> DHChain:
     """The book's hinge / ball-and-socket / hinge arm (Figs. B.30-B.31, Table B.4).
 
     Table B.4 lists link lengths per row as Table B.3 does (LA leads to the
@@ -782,6 +1465,31 @@ def ball_and_socket_arm(la=1.0, lb=1.0, lc=1.0):
     first and third ball axes would be colinear, hence B2's 90 degree offset.
     In modified rows the twists therefore move down one row (see
     :func:`ball_and_socket_joints`); the hand's link LC is the tool.
+
+    Parameters
+    ----------
+    la, lb, lc : float, optional
+        Lengths of the upper arm (hinge A to the ball), the forearm (ball
+        to hinge C) and the hand (hinge C to the tool).
+
+    Returns
+    -------
+    DHChain
+        Five revolute joints ``A, B1, B2, B3, C``, modified convention.
+
+    Raises
+    ------
+    InvalidInputError
+        If a length is not a finite number.
+
+    Examples
+    --------
+    >>> from animtools import kinematics
+    >>> arm = kinematics.ball_and_socket_arm(0.3, 0.25, 0.1)
+    >>> [joint.name for joint in arm.joints]
+    ['A', 'B1', 'B2', 'B3', 'C']
+    >>> [joint.a for joint in arm.joints], float(arm.tool[0, 3])
+    ([0.0, 0.3, 0.0, 0.0, 0.25], 0.1)
     """
     la, lb, lc = (_finite_number(v, name) for v, name in ((la, "la"), (lb, "lb"), (lc, "lc")))
     joints = (Joint(name="A"),) + ball_and_socket_joints(a=la, name="B") + (Joint(a=lb, name="C"),)

@@ -29,9 +29,10 @@ for a given seed.
 
 import functools
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import as_float_array, describe
 from ..errors import InvalidInputError
@@ -43,15 +44,33 @@ __all__ = ["IKResult", "solve_ik", "solve_ik_many", "rotation_vector"]
 class IKResult(NamedTuple):
     """Outcome of :func:`solve_ik`.
 
-    ``q`` is the best configuration found (always within the joint limits),
-    ``success`` whether it meets both tolerances, ``position_error`` (length
-    units) and ``orientation_error`` (radians, 0 in position-only mode) its
-    residuals.  ``iterations`` counts batch iterations: each is one damped
-    step of every descent in the batch, so it tracks the run time, and 0
-    means the first start already met the tolerances.  ``restarts`` is the
-    number of random starts used to get ``q``: 0 if it descends from
-    ``q0``, k if from the k-th random start, and all of the budget on
-    failure.
+    Attributes
+    ----------
+    q : (n,) ndarray
+        The best configuration found, always within the joint limits.
+    success : bool
+        Whether ``q`` meets both tolerances.
+    position_error : float
+        Distance from the tool's origin to the target's (length units).
+    orientation_error : float
+        Angle of the rotation remaining between tool and target (radians);
+        0 in position-only mode.
+    iterations : int
+        Batch iterations: each is one damped step of every descent in the
+        batch, so it tracks the run time; 0 means the first start already
+        met the tolerances.
+    restarts : int
+        Random starts used to get ``q``: 0 if it descends from ``q0``, k if
+        from the k-th random start, and all of the budget on failure.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import kinematics
+    >>> arm = kinematics.planar_arm([1.0, 0.5])
+    >>> result = kinematics.solve_ik(arm, arm.tool_pose([0.3, -0.6]))
+    >>> result.success, result.restarts, result.position_error < 1e-9
+    (True, 0, True)
     """
 
     q: np.ndarray
@@ -74,12 +93,35 @@ _BATCH = 12
 _LADDER = 3
 
 
-def rotation_vector(r):
-    """Rotation vector (axis times angle, angle in [0, pi]) of a rotation matrix (3, 3).
+def rotation_vector(r: np.ndarray) -> np.ndarray:
+    """Rotation vector (axis times angle, angle in [0, pi]) of a rotation matrix.
 
-    The angle comes from ``atan2(|v|, (tr R - 1) / 2)`` with ``v`` the skew
-    part, which is accurate at every angle; near pi, where the skew part
-    vanishes, the axis is read from the symmetric part ``(R + I) / 2 ~ a a^T``.
+    The logarithm of the rotation, the orientation part of the pose error
+    that :func:`solve_ik` drives to zero.  The angle comes from
+    ``atan2(|v|, (tr R - 1) / 2)`` with ``v`` the skew part, which is
+    accurate at every angle; near pi, where the skew part vanishes, the
+    axis is read from the symmetric part ``(R + I) / 2 ~ a a^T``.
+
+    Parameters
+    ----------
+    r : (3, 3) ndarray
+        A rotation matrix (orthonormal, determinant 1; not checked).
+
+    Returns
+    -------
+    (3,) ndarray
+        The unit axis times the angle in radians; zero for the identity.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import kinematics
+    >>> quarter_turn_about_z = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    >>> print(np.round(kinematics.rotation_vector(quarter_turn_about_z), 6) + 0.0)
+    [0.       0.       1.570796]
+    >>> half_turn_about_x = np.diag([1.0, -1.0, -1.0])
+    >>> print(np.round(kinematics.rotation_vector(half_turn_about_x), 6) + 0.0)
+    [3.141593 0.       0.      ]
     """
     v = 0.5 * np.array((r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]))
     s = math.sqrt(float(v @ v))
@@ -101,8 +143,8 @@ def rotation_vector(r):
 
 
 def _sample_limits(chain):
-    # Unbounded revolute joints sample one turn, unbounded prismatic ones
-    # +-1 length unit: any finite box will do for a restart.
+    # Unbounded joints sample [-pi, pi]: one turn of a revolute joint, a
+    # few length units of a prismatic one; any finite box will do for a restart.
     lower = np.where(np.isfinite(chain.lower), chain.lower, -math.pi)
     upper = np.where(np.isfinite(chain.upper), chain.upper, math.pi)
     return lower, upper
@@ -235,119 +277,146 @@ def _converged(e, orientation, tolerance, orientation_tolerance):
     return ok
 
 
+# Damping candidates per slot and iteration.  The sequential line search
+# raises lambda until |e| drops; trying several raises at once costs a
+# wider forward pass instead of more iterations.
+_DAMPING_LADDER = _LAMBDA_UP ** np.arange(_LADDER)
+
+
+class _Descents:
+    """The slots of one batch of damped least squares descents (B.1.2), as parallel arrays.
+
+    Per slot: the configuration ``q`` (k, n), its pose error ``e`` and
+    Jacobian ``jac`` (position rows only without ``orientation``), the cost
+    ``|e|^2``, the damping ``lam``, the number of accepted ``steps``, and in
+    ``origin`` the index of the start it descends from.
+    """
+
+    def __init__(self, chain, target, orientation, starts):
+        self._kinematics = _stacked_kinematics(chain)
+        self._target = target
+        self._orientation = orientation
+        self._lower, self._upper = chain.lower, chain.upper
+        self.q = starts.copy()
+        self.e, self.jac = self._evaluate(self.q)
+        self.cost = np.einsum("ij,ij->i", self.e, self.e)
+        self.lam = np.full(len(starts), _LAMBDA_START)
+        self.steps = np.zeros(len(starts), dtype=int)
+        self.origin = np.arange(len(starts))
+
+    def _evaluate(self, q):
+        pose, jac = self._kinematics.evaluate(q)
+        return _pose_errors(self._target, pose, self._orientation), (jac if self._orientation else jac[:, :3])
+
+    def __len__(self):
+        return len(self.q)
+
+    def stalled(self, max_iterations):
+        """Slots whose damping ran away or that spent their steps, (m,) indices."""
+        return np.flatnonzero((self.lam > _LAMBDA_MAX) | (self.steps >= max_iterations))
+
+    def restart(self, slots, starts, first):
+        """Slots ``slots`` begin afresh from ``starts``, start indices ``first, first + 1, ...``."""
+        self.q[slots] = starts
+        self.origin[slots] = np.arange(first, first + len(slots))
+        self.e[slots], self.jac[slots] = self._evaluate(self.q[slots])
+        self.cost[slots] = np.einsum("ij,ij->i", self.e[slots], self.e[slots])
+        self.lam[slots], self.steps[slots] = _LAMBDA_START, 0
+
+    def drop(self, slots):
+        """The batch without ``slots``."""
+        keep = np.ones(len(self), dtype=bool)
+        keep[slots] = False
+        self.q, self.e, self.jac, self.cost, self.lam, self.steps, self.origin = (
+            x[keep] for x in (self.q, self.e, self.jac, self.cost, self.lam, self.steps, self.origin))
+
+    def _trial_steps(self):
+        """The clamped trial configurations (k * ladder, n): every slot with every damping.
+
+        One stacked SVD of the Jacobians (Eq. B.16) gives the damped
+        least squares step of every damping value at once.
+        """
+        u, s, vt = np.linalg.svd(self.jac, full_matrices=False)
+        ut_e = np.einsum("kji,kj->ki", u, self.e)
+        damping = np.square(self.lam[:, None] * _DAMPING_LADDER)[:, :, None]
+        # dq = V diag(s / (s^2 + lambda^2)) U^T e, per slot and damping.
+        dq = (s[:, None] / (np.square(s)[:, None] + damping) * ut_e[:, None]) @ vt
+        return np.clip(self.q[:, None] + dq, self._lower, self._upper).reshape(-1, self.q.shape[1])
+
+    def step(self):
+        """One damped step in every slot: keep the best trial if it lowers the cost, adapt lambda."""
+        trial = self._trial_steps()
+        e_try, jac_try = self._evaluate(trial)
+        cost_try = np.einsum("ij,ij->i", e_try, e_try).reshape(len(self), _LADDER)
+        # The candidate with the lowest cost wins if it lowers the cost at all.
+        pick = np.argmin(cost_try, axis=1)
+        chosen = np.arange(len(self)) * _LADDER + pick
+        improved = cost_try.ravel()[chosen] < self.cost
+        self.q = np.where(improved[:, None], trial[chosen], self.q)
+        self.e = np.where(improved[:, None], e_try[chosen], self.e)
+        self.jac = np.where(improved[:, None, None], jac_try[chosen], self.jac)
+        self.cost = np.where(improved, cost_try.ravel()[chosen], self.cost)
+        self.steps += improved
+        self.lam = np.where(improved, np.maximum(self.lam * _DAMPING_LADDER[pick] * _LAMBDA_DOWN, _LAMBDA_MIN),
+                            self.lam * (_DAMPING_LADDER[-1] * _LAMBDA_UP))
+
+
+def _preferred_winner(descents, done):
+    """The converged slot to report, given the mask ``done`` of converged slots.
+
+    q0's descent (start 0) if it is among them, so that a warm start keeps
+    its branch, else the one with the smallest residual.
+    """
+    if descents.origin[0] == 0 and done[0]:
+        return 0
+    winners = np.flatnonzero(done)
+    return winners[np.argmin(descents.cost[winners])]
+
+
 def _search(chain, target, starts, orientation, tolerance, orientation_tolerance, max_iterations, width):
     """Damped least squares descents (B.1.2) from the rows of ``starts``, ``width`` at a time.
 
     Every slot of the batch runs its own descent with its own damping; one
     iteration takes a step in all of them at once (one stacked SVD, one
     stacked forward pass for all trial steps).  A slot whose descent stalls
-    or has spent ``max_iterations`` Jacobian evaluations takes the next
-    unused start, so the batch stays full until the starts run out.  The
-    search stops at the first iteration in which any slot converges.
+    or has taken ``max_iterations`` steps takes the next unused start, so
+    the batch stays full until the starts run out.  The search stops at the
+    first iteration in which any slot converges.
 
     Returns (q, e, converged, batch iterations, index of the start q
     descends from or, without success, the number of random starts used).
     """
-    count, n = starts.shape
-    width = min(width, count)
-    kinematics = _stacked_kinematics(chain)
-    # Damping candidates per slot and iteration.  The sequential line search
-    # raises lambda until |e| drops; trying several raises at once costs a
-    # wider forward pass instead of more iterations.
-    ladder = _LAMBDA_UP ** np.arange(_LADDER)
-
-    def evaluate(q):
-        pose, jac = kinematics.evaluate(q)
-        return _pose_errors(target, pose, orientation), (jac if orientation else jac[:, :3])
-
-    q = starts[:width].copy()
-    e, jac = evaluate(q)
-    cost = np.einsum("ij,ij->i", e, e)
-    lam = np.full(width, _LAMBDA_START)
-    steps = np.zeros(width, dtype=int)
-    origin = np.arange(width)
-    used = width
+    count = len(starts)
+    descents = _Descents(chain, target, orientation, starts[:min(width, count)])
+    used = len(descents)
     best_q, best_e, best_cost = None, None, np.inf
     iterations = 0
     while True:
-        done = _converged(e, orientation, tolerance, orientation_tolerance)
+        done = _converged(descents.e, orientation, tolerance, orientation_tolerance)
         if done.any():
-            winners = np.flatnonzero(done)
-            # q0 (start 0) wins ties, so that a warm start keeps its branch.
-            k = 0 if origin[0] == 0 and done[0] else winners[np.argmin(cost[winners])]
-            return q[k].copy(), e[k].copy(), True, iterations, int(origin[k])
-        k = int(np.argmin(cost))
-        if cost[k] < best_cost:
-            best_q, best_e, best_cost = q[k].copy(), e[k].copy(), cost[k]
+            k = _preferred_winner(descents, done)
+            return descents.q[k].copy(), descents.e[k].copy(), True, iterations, int(descents.origin[k])
+        k = int(np.argmin(descents.cost))
+        if descents.cost[k] < best_cost:
+            best_q, best_e, best_cost = descents.q[k].copy(), descents.e[k].copy(), descents.cost[k]
 
-        retire = np.flatnonzero((lam > _LAMBDA_MAX) | (steps >= max_iterations))
-        if retire.size:
-            fresh = retire[:count - used]
-            if fresh.size:
-                q[fresh] = starts[used:used + fresh.size]
-                origin[fresh] = np.arange(used, used + fresh.size)
-                used += fresh.size
-                e[fresh], jac[fresh] = evaluate(q[fresh])
-                cost[fresh] = np.einsum("ij,ij->i", e[fresh], e[fresh])
-                lam[fresh], steps[fresh] = _LAMBDA_START, 0
-            if fresh.size < retire.size:
-                # Out of starts: the batch shrinks.
-                keep = np.ones(len(q), dtype=bool)
-                keep[retire[fresh.size:]] = False
-                if not keep.any():
-                    return best_q, best_e, False, iterations, count - 1
-                q, e, jac, cost, lam, steps, origin = (x[keep] for x in (q, e, jac, cost, lam, steps, origin))
+        stalled = descents.stalled(max_iterations)
+        fresh, exhausted = stalled[:count - used], stalled[count - used:]
+        if fresh.size:
+            descents.restart(fresh, starts[used:used + fresh.size], used)
+            used += fresh.size
+        if exhausted.size:
+            # Out of starts: the batch shrinks.
+            if exhausted.size == len(descents):
+                return best_q, best_e, False, iterations, count - 1
+            descents.drop(exhausted)
 
         iterations += 1
-        u, s, vt = np.linalg.svd(jac, full_matrices=False)
-        ut_e = np.einsum("kji,kj->ki", u, e)
-        damping = np.square(lam[:, None] * ladder)[:, :, None]
-        # dq = V diag(s / (s^2 + lambda^2)) U^T e, per slot and damping.
-        dq = (s[:, None] / (np.square(s)[:, None] + damping) * ut_e[:, None]) @ vt
-        trial = np.clip(q[:, None] + dq, chain.lower, chain.upper).reshape(-1, n)
-        e_try, jac_try = evaluate(trial)
-        cost_try = np.einsum("ij,ij->i", e_try, e_try).reshape(len(q), _LADDER)
-        # The candidate with the lowest cost wins if it lowers the cost at all.
-        pick = np.argmin(cost_try, axis=1)
-        chosen = np.arange(len(q)) * _LADDER + pick
-        improved = cost_try.ravel()[chosen] < cost
-        q = np.where(improved[:, None], trial[chosen], q)
-        e = np.where(improved[:, None], e_try[chosen], e)
-        jac = np.where(improved[:, None, None], jac_try[chosen], jac)
-        cost = np.where(improved, cost_try.ravel()[chosen], cost)
-        steps += improved
-        lam = np.where(improved, np.maximum(lam * ladder[pick] * _LAMBDA_DOWN, _LAMBDA_MIN),
-                       lam * (ladder[-1] * _LAMBDA_UP))
+        descents.step()
 
 
-def solve_ik(chain, target, q0=None, orientation=True, tolerance=1e-9, orientation_tolerance=1e-9,
-             max_iterations=20, restarts=100, seed=0):
-    """Joint values placing ``chain``'s tool frame at ``target`` (4x4), by damped least squares.
-
-    ``q0`` (default: the middle of the joint limits, 0 where unbounded) is
-    clamped into the limits and is the first start; up to ``restarts``
-    further starts are drawn uniformly within the limits by
-    ``numpy.random.default_rng(seed)``.  The descents (B.1.2) run side by
-    side as one batch of up to ``_BATCH`` (12, q0 first), every one with its
-    own damping; a descent that stalls (a local minimum, pinned at a limit)
-    or spends ``max_iterations`` Jacobian evaluations hands its place to the
-    next start.  A descent that converges does so quadratically within
-    about ten steps, so a short budget and many starts beat a long budget
-    spent in a local minimum.  The search ends at the first batch iteration
-    in which a descent converges; if several do, the one from q0 is
-    preferred (so a warm start keeps the trajectory on its branch), else
-    the smallest residual.  ``tolerance`` bounds the position error (length
-    units) and ``orientation_tolerance`` the angle of the remaining
-    rotation (radians).  An unreachable target does not raise: the best
-    configuration seen is returned with ``success=False``.
-
-    ``iterations`` and ``restarts`` of the result are explained at
-    :class:`IKResult`.
-    """
-    if not isinstance(chain, DHChain):
-        raise InvalidInputError(f"chain must be a DHChain, got {type(chain).__name__}")
-    target = _check_target(target)
-    max_iterations, restarts = _options(tolerance, orientation_tolerance, max_iterations, restarts)
+def _first_start(chain, q0):
+    """``q0`` checked and clamped into the limits; by default the middle of the limits."""
     if q0 is None:
         # An infinite limit would make the middle inf or NaN; start those at 0.
         bounded = np.isfinite(chain.lower) & np.isfinite(chain.upper)
@@ -356,10 +425,92 @@ def solve_ik(chain, target, q0=None, orientation=True, tolerance=1e-9, orientati
         q0 = as_float_array(q0, "q0")
         if q0.shape != (chain.n,):
             raise InvalidInputError(f"q0 must have shape ({chain.n},), got {q0.shape}")
+    return chain.clamp(q0)
+
+
+def solve_ik(chain: DHChain, target: npt.ArrayLike, q0: npt.ArrayLike | None = None, orientation: bool = True,
+             tolerance: float = 1e-9, orientation_tolerance: float = 1e-9, max_iterations: int = 20,
+             restarts: int = 100, seed: int = 0) -> IKResult:
+    """Joint values placing ``chain``'s tool frame at ``target``, by damped least squares.
+
+    The descents (B.1.2, Eq. B.16) run side by side as one batch of up to
+    12, q0 first, every one with its own damping; a descent that stalls (a
+    local minimum, pinned at a limit) or has taken ``max_iterations``
+    steps hands its place to the next start.  A descent that
+    converges does so quadratically within about ten steps, so a short
+    budget and many starts beat a long budget spent in a local minimum.
+    The search ends at the first batch iteration in which a descent
+    converges; if several do, the one from q0 is preferred (so a warm start
+    keeps the trajectory on its branch), else the smallest residual.  An
+    unreachable target does not raise: the best configuration seen is
+    returned with ``success=False``.
+
+    Parameters
+    ----------
+    chain : DHChain
+        The chain whose tool frame is placed.
+    target : (4, 4) array_like
+        The wanted tool pose in the chain's base-parent space (see
+        :func:`target_in_base`); its 3x3 part must be a rotation.
+    q0 : (n,) array_like, optional
+        The first start, clamped into the limits; by default the middle of
+        the joint limits (0 where unbounded).
+    orientation : bool, optional
+        Match the target's orientation too; False matches only its origin.
+    tolerance : float, optional
+        The largest position error accepted (length units).
+    orientation_tolerance : float, optional
+        The largest angle of the remaining rotation accepted (radians).
+    max_iterations : int, optional
+        Accepted steps per descent, 1 to 10,000, before it hands its place
+        to the next start.
+    restarts : int, optional
+        Further starts, 0 to 10,000, drawn uniformly within the limits
+        (within [-pi, pi] where unbounded).
+    seed : int, optional
+        Seed of ``numpy.random.default_rng`` for those starts; the result
+        depends on it alone.
+
+    Returns
+    -------
+    IKResult
+        The best configuration, whether it meets the tolerances, its
+        residuals and the work spent (see :class:`IKResult`).
+
+    Raises
+    ------
+    InvalidInputError
+        If ``chain`` is not a :class:`DHChain`, ``target`` is not a 4x4
+        rigid pose, ``q0`` is not (n,), or an option is out of range.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import kinematics
+    >>> puma = kinematics.PRESETS["puma560"]
+    >>> target = puma.tool_pose([0.1, 0.2, -0.3, 0.4, 0.5, 0.6])
+    >>> result = kinematics.solve_ik(puma, target)
+    >>> result.success, bool(np.allclose(puma.tool_pose(result.q), target))
+    (True, True)
+
+    Out of reach, the arm stretches towards the target:
+
+    >>> arm = kinematics.planar_arm([1.0, 0.5])
+    >>> far = np.eye(4)
+    >>> far[0, 3] = 3.0
+    >>> result = kinematics.solve_ik(arm, far, orientation=False, restarts=5)
+    >>> result.success, round(result.position_error, 6)
+    (False, 1.5)
+    """
+    if not isinstance(chain, DHChain):
+        raise InvalidInputError(f"chain must be a DHChain, got {type(chain).__name__}")
+    target = _check_target(target)
+    max_iterations, restarts = _options(tolerance, orientation_tolerance, max_iterations, restarts)
+    first = _first_start(chain, q0)
     low, high = _sample_limits(chain)
     # All starts drawn up front, in the order they are used: the result
     # depends on the seed only, not on how the batch is scheduled.
-    starts = np.concatenate((chain.clamp(q0)[None], np.random.default_rng(seed).uniform(low, high, (restarts, chain.n))))
+    starts = np.concatenate((first[None], np.random.default_rng(seed).uniform(low, high, (restarts, chain.n))))
     q, e, success, iterations, used = _search(chain, target, starts, orientation, tolerance,
                                               orientation_tolerance, max_iterations, _BATCH)
     position_error = float(np.linalg.norm(e[:3]))
@@ -368,12 +519,48 @@ def solve_ik(chain, target, q0=None, orientation=True, tolerance=1e-9, orientati
                     orientation_error=orientation_error, iterations=iterations, restarts=used)
 
 
-def solve_ik_many(chain, targets, q0=None, warm_start=True, **options):
-    """:func:`solve_ik` for each of ``targets`` (m, 4, 4); returns a list of results.
+def solve_ik_many(chain: DHChain, targets: npt.ArrayLike, q0: npt.ArrayLike | None = None,
+                  warm_start: bool = True, **options: Any) -> list[IKResult]:
+    """:func:`solve_ik` for each of a sequence of targets.
 
-    With ``warm_start`` each solve starts from the previous solution (after
-    the first, which starts from ``q0``), which suits a trajectory of
-    nearby poses and keeps the joint branch continuous along it.
+    Parameters
+    ----------
+    chain : DHChain
+        The chain whose tool frame is placed.
+    targets : (m, 4, 4) array_like
+        The wanted tool poses, in order.
+    q0 : (n,) array_like, optional
+        The first start of the first solve (see :func:`solve_ik`).
+    warm_start : bool, optional
+        Start each solve from the previous solution (after the first, which
+        starts from ``q0``); a failed solve passes on the start it had.
+        This suits a trajectory of nearby poses and keeps the joint branch
+        continuous along it.
+    **options
+        Further keyword arguments of :func:`solve_ik` (``orientation``,
+        ``tolerance``, ``restarts``, ``seed``, ...), the same for every solve.
+
+    Returns
+    -------
+    list of IKResult
+        One per target.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``targets`` is not (m, 4, 4), or as :func:`solve_ik`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import kinematics
+    >>> puma = kinematics.PRESETS["puma560"]
+    >>> path = np.linspace(0.0, 0.5, 5)[:, None] + np.array([0.1, 0.2, -0.3, 0.4, 0.5, 0.6])
+    >>> results = kinematics.solve_ik_many(puma, puma.tool_pose(path), q0=path[0])
+    >>> [result.success for result in results]
+    [True, True, True, True, True]
+    >>> bool(np.allclose([result.q for result in results], path))
+    True
     """
     targets = as_float_array(targets, "targets", trailing=(4, 4))
     if targets.ndim != 3:
