@@ -20,6 +20,14 @@ Closed forms of Parent's physics primer, Appendix B.7
 Point-mass simulation for baking location keys (B.7 forces, B.8 integrators)
 ----------------------------------------------------------------------------
 ``SimulationResult``, ``simulate_point_masses``, ``point_mass_energy``
+
+Examples
+--------
+>>> from animtools import dynamics
+>>> [name for name, info in dynamics.METHODS.items() if info.symplectic]
+['semi_implicit_euler', 'verlet', 'leapfrog']
+>>> dynamics.SECOND_ORDER_METHODS == tuple(dynamics.METHODS)
+True
 """
 
 from ._integrators import (

@@ -26,9 +26,11 @@ A step whose state stops being finite raises
 """
 
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import as_float_array, describe
 from ..errors import InvalidInputError, SingularMatrixError, UnstableIntegrationError
@@ -50,13 +52,34 @@ __all__ = [
 
 
 class MethodInfo(NamedTuple):
-    """One entry of :data:`METHODS`.
+    """One entry of :data:`METHODS`: what an integration method is and guarantees.
 
-    ``order`` is the global order of accuracy p (error ~ h^p);
-    ``symplectic`` says whether the map conserves phase-space area, which
-    keeps the energy error of a conservative system bounded for all time;
-    ``second_order_only`` methods need positions and velocities, so they are
-    reached through :class:`SecondOrderIntegrator` only.
+    Attributes
+    ----------
+    name : str
+        The key in :data:`METHODS`, e.g. ``"rk4"``.
+    label : str
+        A name for a user interface.
+    order : int
+        The global order of accuracy p (error ~ h^p).
+    symplectic : bool
+        Whether the map conserves phase-space area, which keeps the energy
+        error of a conservative system bounded for all time.
+    second_order_only : bool
+        The method needs positions and velocities, so it is reached through
+        :class:`SecondOrderIntegrator` and :func:`integrate_second_order`
+        only.
+    equation : str
+        The equation of Parent's Appendix B it implements.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> info = dynamics.METHODS["verlet"]
+    >>> info.label, info.order, info.symplectic, info.equation
+    ('Verlet', 2, True, 'Eq. B.156')
+    >>> "verlet" in dynamics.FIRST_ORDER_METHODS, "rk4" in dynamics.FIRST_ORDER_METHODS
+    (False, True)
     """
 
     name: str
@@ -67,6 +90,7 @@ class MethodInfo(NamedTuple):
     equation: str
 
 
+#: Every integration method by name, each described by its :class:`MethodInfo`.
 METHODS = {
     info.name: info
     for info in (
@@ -84,19 +108,53 @@ METHODS = {
     )
 }
 
+#: Names of the methods :func:`step` and :func:`integrate` accept.
 FIRST_ORDER_METHODS = tuple(name for name, info in METHODS.items() if not info.second_order_only)
+#: Names of the methods :class:`SecondOrderIntegrator` accepts: all of them.
 SECOND_ORDER_METHODS = tuple(METHODS)
 
 
 class Trajectory(NamedTuple):
-    """``t`` (N+1,) and ``y`` (N+1, ...): the start and every step after it."""
+    """Result of :func:`integrate`: the start and every step after it.
+
+    Attributes
+    ----------
+    t : (N+1,) numpy.ndarray
+        The times, from ``t0`` to ``t1``.
+    y : (N+1, ...) numpy.ndarray
+        The state at each time.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> trajectory = dynamics.integrate("euler", lambda t, y: 2.0 * y, [1.0], 0.0, 0.5, 0.25)
+    >>> trajectory.t.tolist(), trajectory.y[:, 0].tolist()
+    ([0.0, 0.25, 0.5], [1.0, 1.5, 2.25])
+    """
 
     t: np.ndarray
     y: np.ndarray
 
 
 class SecondOrderTrajectory(NamedTuple):
-    """``t`` (N+1,), ``x`` and ``v`` (N+1, ...): start and every step."""
+    """Result of :func:`integrate_second_order`: the start and every step after it.
+
+    Attributes
+    ----------
+    t : (N+1,) numpy.ndarray
+        The times, from ``t0`` to ``t1``.
+    x, v : (N+1, ...) numpy.ndarray
+        Position and velocity at each time (synchronised, see
+        :class:`SecondOrderIntegrator`).
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> trajectory = dynamics.integrate_second_order(
+    ...     "verlet", lambda t, x, v: np.full_like(x, -10.0), [0.0], [10.0], 0.0, 1.0, 0.5)
+    >>> trajectory.t.tolist(), trajectory.x[:, 0].tolist(), trajectory.v[:, 0].tolist()
+    ([0.0, 0.5, 1.0], [0.0, 3.75, 5.0], [10.0, 5.0, 0.0])
+    """
 
     t: np.ndarray
     x: np.ndarray
@@ -223,12 +281,51 @@ def _state(y0, name="y0"):
     return y.copy()
 
 
-def step(method, f, t, y, h, jacobian=None):
-    """One step of size ``h`` of ``y' = f(t, y)`` from ``(t, y)``; returns ``y(t + h)``.
+def step(method: str, f: Callable[[float, np.ndarray], npt.ArrayLike], t: float, y: npt.ArrayLike, h: float,
+         jacobian: Callable[[float, np.ndarray], npt.ArrayLike] | None = None) -> np.ndarray:
+    """One step of size ``h`` of ``y' = f(t, y)`` from ``(t, y)``.
 
-    ``method`` is a first-order name from :data:`METHODS`.  ``jacobian(t, y)``
-    -> ``(..., d, d)`` is used by ``implicit_euler`` only; without it a
-    forward-difference Jacobian is formed.
+    Explicit Euler (Eq. B.150), midpoint (Eq. B.151 as corrected), Heun,
+    Runge-Kutta 4 (Eq. B.152), implicit Euler (Eq. B.153) or the literal
+    semi-implicit Euler of Eq. B.154.
+
+    Parameters
+    ----------
+    method : str
+        A name of :data:`FIRST_ORDER_METHODS`.
+    f : callable
+        ``f(t, y)`` returning the derivative, of the shape of ``y``; it must
+        act on each member of a batch independently.
+    t : float
+        The time of ``y``.
+    y : (..., d) array_like
+        The state, or a batch of states.
+    h : float
+        The step, non-zero (negative steps go back in time).
+    jacobian : callable, optional
+        ``jacobian(t, y)`` -> ``(..., d, d)``, used by ``implicit_euler``
+        only; without it a forward-difference Jacobian is formed.
+
+    Returns
+    -------
+    (..., d) numpy.ndarray
+        ``y(t + h)``.
+
+    Raises
+    ------
+    InvalidInputError
+        For an unknown or second-order-only method, a zero or non-finite
+        step, or an ``f`` returning the wrong shape.
+    UnstableIntegrationError
+        When the new state is not finite or implicit Euler's Newton
+        iteration fails.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> y1 = dynamics.step("rk4", lambda t, y: -y, 0.0, [1.0], 0.1)
+    >>> round(float(y1[0]), 6), bool(abs(y1[0] - np.exp(-0.1)) < 1e-7)
+    (0.904837, True)
     """
     info = _method(method, second_order=False)
     h = _check_step(h)
@@ -240,8 +337,35 @@ def step(method, f, t, y, h, jacobian=None):
     return y1
 
 
-def step_count(t0, t1, h):
-    """Number of equal steps no longer than ``|h|`` that cover [t0, t1]."""
+def step_count(t0: float, t1: float, h: float) -> int:
+    """Number of equal steps no longer than ``|h|`` that cover [t0, t1].
+
+    A span that is a whole number of steps up to rounding (1.0 / 0.1) gains
+    no sliver of a step.
+
+    Parameters
+    ----------
+    t0, t1 : float
+        The ends of the interval, finite, in either order.
+    h : float
+        The largest step, non-zero.
+
+    Returns
+    -------
+    int
+        ``ceil(|t1 - t0| / |h|)``, at least 1, or 0 for an empty interval.
+
+    Raises
+    ------
+    InvalidInputError
+        For a zero or non-finite step or a non-finite end.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> dynamics.step_count(0.0, 1.0, 0.1), dynamics.step_count(0.0, 1.0, 0.3), dynamics.step_count(1.0, 1.0, 0.1)
+    (10, 4, 0)
+    """
     span = float(t1) - float(t0)
     h = abs(_check_step(h))
     if not math.isfinite(span):
@@ -251,12 +375,51 @@ def step_count(t0, t1, h):
     return max(1, math.ceil(abs(span) / h * (1.0 - 1e-12))) if span else 0
 
 
-def integrate(method, f, y0, t0, t1, h, jacobian=None):
+def integrate(method: str, f: Callable[[float, np.ndarray], npt.ArrayLike], y0: npt.ArrayLike, t0: float,
+              t1: float, h: float, jacobian: Callable[[float, np.ndarray], npt.ArrayLike] | None = None
+              ) -> Trajectory:
     """Integrate ``y' = f(t, y)`` from ``y(t0) = y0`` to ``t1``.
 
-    The interval is cut into N = ceil(|t1 - t0| / h) equal steps, so the
-    last one lands exactly on ``t1`` (backwards when ``t1 < t0``).  Returns a
-    :class:`Trajectory` holding the start and all N steps.
+    The interval is cut into N = :func:`step_count` ``(t0, t1, h)`` equal
+    steps, so the last one lands exactly on ``t1`` (backwards when
+    ``t1 < t0``), each taken as by :func:`step`.
+
+    Parameters
+    ----------
+    method : str
+        A name of :data:`FIRST_ORDER_METHODS`.
+    f : callable
+        ``f(t, y)`` returning the derivative, of the shape of ``y``.
+    y0 : (..., d) array_like
+        The start state, or a batch of them.
+    t0, t1 : float
+        Start and end times.
+    h : float
+        The largest step.
+    jacobian : callable, optional
+        ``jacobian(t, y)`` -> ``(..., d, d)`` for ``implicit_euler``.
+
+    Returns
+    -------
+    Trajectory
+        The start and all N steps.
+
+    Raises
+    ------
+    InvalidInputError
+        As :func:`step` does.
+    UnstableIntegrationError
+        When the state stops being finite.
+
+    Examples
+    --------
+    Implicit Euler stays stable on a stiff decay that explicit Euler would
+    blow up with this step:
+
+    >>> from animtools import dynamics
+    >>> trajectory = dynamics.integrate("implicit_euler", lambda t, y: -50.0 * y, [1.0], 0.0, 1.0, 0.1)
+    >>> len(trajectory.t), round(float(trajectory.y[1, 0]), 6)
+    (11, 0.166667)
     """
     info = _method(method, second_order=False)
     n = step_count(t0, t1, h)
@@ -278,10 +441,9 @@ def integrate(method, f, y0, t0, t1, h, jacobian=None):
 class SecondOrderIntegrator:
     """Steps ``x'' = a(t, x, v)`` with any method of :data:`METHODS`.
 
-    ``x`` and ``v`` have the same shape ``(..., m)``; ``accel(t, x, v)``
-    returns that shape.  After each :meth:`advance` the attributes ``t``,
-    ``x`` and ``v`` hold the state with velocity and position at the same
-    instant (Verlet and leapfrog reconstruct it, see below).
+    After each :meth:`advance` the attributes ``t``, ``x`` and ``v`` hold the
+    state with velocity and position at the same instant (Verlet and
+    leapfrog reconstruct it, see below).
 
     * ``semi_implicit_euler``: ``v_{n+1} = v_n + h a(t_n, x_n, v_n)``, then
       ``x_{n+1} = x_n + h v_{n+1}`` -- Eq. B.154's Euler-predicted value used
@@ -303,9 +465,43 @@ class SecondOrderIntegrator:
 
     :meth:`set_state` replaces ``x`` and ``v`` between steps (a collision
     response, say) and restarts the multistep history of Verlet.
+
+    Parameters
+    ----------
+    method : str
+        A name of :data:`SECOND_ORDER_METHODS`.
+    accel : callable
+        ``accel(t, x, v)`` returning the acceleration, of the shape of ``x``.
+    t0 : float
+        The start time.
+    x0, v0 : (..., m) array_like
+        Start position and velocity, of the same shape.
+    h : float
+        The step, non-zero.
+    accel_jacobian : callable, optional
+        ``accel_jacobian(t, x, v)`` -> ``(da/dx, da/dv)``, each
+        ``(..., m, m)``, for ``implicit_euler``.
+
+    Raises
+    ------
+    InvalidInputError
+        For an unknown method, a zero step or mismatched shapes.
+
+    Examples
+    --------
+    A unit spring, ``x'' = -x``, over an eighth of its period with leapfrog:
+
+    >>> from animtools import dynamics
+    >>> spring = dynamics.SecondOrderIntegrator("leapfrog", lambda t, x, v: -x, 0.0, [1.0], [0.0], np.pi / 200)
+    >>> spring = spring.advance(50)
+    >>> round(spring.t, 6), round(float(spring.x[0]), 4), round(float(spring.v[0]), 4)
+    (0.785398, 0.7071, -0.7071)
     """
 
-    def __init__(self, method, accel, t0, x0, v0, h, accel_jacobian=None):
+    def __init__(self, method: str, accel: Callable[[float, np.ndarray, np.ndarray], npt.ArrayLike], t0: float,
+                 x0: npt.ArrayLike, v0: npt.ArrayLike, h: float,
+                 accel_jacobian: Callable[[float, np.ndarray, np.ndarray],
+                                          tuple[npt.ArrayLike, npt.ArrayLike]] | None = None) -> None:
         self.info = _method(method, second_order=True)
         self.h = _check_step(h)
         self.accel = accel
@@ -321,11 +517,23 @@ class SecondOrderIntegrator:
         self._cached_a = None
 
     @property
-    def t(self):
+    def t(self) -> float:
+        """The time of the current state, ``t0 + steps * h``."""
         return self.t0 + self.steps * self.h
 
-    def set_state(self, x, v):
-        """Replace position and velocity at the current time (same shapes)."""
+    def set_state(self, x: npt.ArrayLike, v: npt.ArrayLike) -> None:
+        """Replace position and velocity at the current time.
+
+        Parameters
+        ----------
+        x, v : (..., m) array_like
+            The new state, of the shapes of the current one.
+
+        Raises
+        ------
+        InvalidInputError
+            If a shape differs.
+        """
         x = as_float_array(x, "x")
         v = as_float_array(v, "v")
         if x.shape != self.x.shape or v.shape != self.v.shape:
@@ -385,8 +593,24 @@ class SecondOrderIntegrator:
         self.x, self.v = x1, v1
         self.steps += 1
 
-    def advance(self, steps=1):
-        """Take ``steps`` steps; raises UnstableIntegrationError on a non-finite state."""
+    def advance(self, steps: int = 1) -> "SecondOrderIntegrator":
+        """Take ``steps`` steps.
+
+        Parameters
+        ----------
+        steps : int, optional
+            How many, non-negative.
+
+        Returns
+        -------
+        SecondOrderIntegrator
+            ``self``, advanced.
+
+        Raises
+        ------
+        UnstableIntegrationError
+            When the state stops being finite.
+        """
         if int(steps) != steps or steps < 0:
             raise InvalidInputError(f"steps must be a non-negative integer, got {describe(steps)}")
         with np.errstate(over="ignore", invalid="ignore"):
@@ -397,12 +621,53 @@ class SecondOrderIntegrator:
         return self
 
 
-def integrate_second_order(method, accel, x0, v0, t0, t1, h, accel_jacobian=None):
+def integrate_second_order(method: str, accel: Callable[[float, np.ndarray, np.ndarray], npt.ArrayLike],
+                           x0: npt.ArrayLike, v0: npt.ArrayLike, t0: float, t1: float, h: float,
+                           accel_jacobian: Callable[[float, np.ndarray, np.ndarray],
+                                                    tuple[npt.ArrayLike, npt.ArrayLike]] | None = None
+                           ) -> SecondOrderTrajectory:
     """Integrate ``x'' = accel(t, x, v)`` from ``(x0, v0)`` at ``t0`` to ``t1``.
 
-    Steps as in :func:`integrate` (N equal steps landing on ``t1``); returns
-    a :class:`SecondOrderTrajectory` of the start and every step, with
-    synchronised velocities (see :class:`SecondOrderIntegrator`).
+    Steps as in :func:`integrate` (N equal steps landing on ``t1``), each
+    taken by a :class:`SecondOrderIntegrator`.
+
+    Parameters
+    ----------
+    method : str
+        A name of :data:`SECOND_ORDER_METHODS`.
+    accel : callable
+        ``accel(t, x, v)`` returning the acceleration, of the shape of ``x``.
+    x0, v0 : (..., m) array_like
+        Start position and velocity.
+    t0, t1 : float
+        Start and end times.
+    h : float
+        The largest step.
+    accel_jacobian : callable, optional
+        ``accel_jacobian(t, x, v)`` -> ``(da/dx, da/dv)`` for
+        ``implicit_euler``.
+
+    Returns
+    -------
+    SecondOrderTrajectory
+        The start and every step, with synchronised velocities.
+
+    Raises
+    ------
+    InvalidInputError
+        As :class:`SecondOrderIntegrator` does.
+    UnstableIntegrationError
+        When the state stops being finite.
+
+    Examples
+    --------
+    Verlet (Eq. B.156) is exact for constant gravity:
+
+    >>> from animtools import dynamics
+    >>> trajectory = dynamics.integrate_second_order(
+    ...     "verlet", lambda t, x, v: np.array([0.0, -9.8]), [0.0, 0.0], [3.0, 9.8], 0.0, 1.0, 0.1)
+    >>> np.round(trajectory.x[-1], 6).tolist(), np.round(trajectory.v[-1], 6).tolist()
+    ([3.0, 4.9], [3.0, 0.0])
     """
     n = step_count(t0, t1, h)
     hs = (float(t1) - float(t0)) / n if n else _check_step(h)

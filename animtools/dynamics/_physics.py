@@ -2,7 +2,7 @@
 
 These serve twice: as tools (orbital speed, terminal velocity, inertia
 tensors and the mass properties of a closed triangle mesh) and as oracles for
-the integrators of :mod:`animtools.integrators` (projectile, damped
+the integrators of :mod:`animtools.dynamics` (projectile, damped
 oscillator, Stokes fall).
 
 Corrections to the printed equations (see ERRATA and the notes below):
@@ -22,6 +22,7 @@ circular motion of B.96); scalars broadcast.
 from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import as_float_array, first_index, unit_vectors, vector_norm
 from ..errors import DegenerateGeometryError, InvalidInputError
@@ -76,16 +77,68 @@ def _vector(value, name, size=3):
 
 
 class CircularMotion(NamedTuple):
+    """Result of :func:`circular_motion`, each field ``(..., 2)`` in the (i, j) plane.
+
+    Attributes
+    ----------
+    position : (..., 2) numpy.ndarray
+        ``r (cos theta, sin theta)`` (Eq. B.96).
+    velocity : (..., 2) numpy.ndarray
+        ``r w (-sin theta, cos theta)`` (Eq. B.99 as corrected).
+    acceleration : (..., 2) numpy.ndarray
+        ``-w^2 position`` (Eq. B.100).
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> motion = dynamics.circular_motion(1.0, 2.0, np.pi / 8)
+    >>> np.round(motion.position, 6).tolist(), np.round(motion.velocity, 6).tolist()
+    ([0.707107, 0.707107], [-1.414214, 1.414214])
+    >>> np.round(motion.acceleration, 6).tolist()
+    [-2.828427, -2.828427]
+    """
+
     position: np.ndarray
     velocity: np.ndarray
     acceleration: np.ndarray
 
 
-def circular_motion(radius, angular_velocity, t, phase=0.0):
+def circular_motion(radius: npt.ArrayLike, angular_velocity: npt.ArrayLike, t: npt.ArrayLike,
+                    phase: npt.ArrayLike = 0.0) -> CircularMotion:
     """Uniform circular motion in the (i, j) plane about the origin.
 
     Position Eq. B.96 with ``theta = w t + phase`` (B.98), velocity Eq. B.99
-    as corrected, acceleration Eq. B.100 (``-w^2 p``).  Each is ``(..., 2)``.
+    as corrected, acceleration Eq. B.100 (``-w^2 p``).
+
+    Parameters
+    ----------
+    radius : float or (...) array_like
+        Radius r, non-negative.
+    angular_velocity : float or (...) array_like
+        w in radians per second (negative: clockwise).
+    t : float or (...) array_like
+        Time; all three broadcast.
+    phase : float or (...) array_like, optional
+        The angle at t = 0.
+
+    Returns
+    -------
+    CircularMotion
+        Position, velocity and acceleration, each ``(..., 2)``.
+
+    Raises
+    ------
+    InvalidInputError
+        For a negative radius or non-finite input.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> motion = dynamics.circular_motion(2.0, 1.0, np.pi / 3)
+    >>> np.round(motion.position, 6).tolist()
+    [1.0, 1.732051]
+    >>> np.round(motion.velocity, 6).tolist(), np.round(motion.acceleration, 6).tolist()
+    ([-1.732051, 1.0], [-1.0, -1.732051])
     """
     r = _positive(radius, "radius", allow_zero=True)
     w = as_float_array(angular_velocity, "angular_velocity")
@@ -96,8 +149,32 @@ def circular_motion(radius, angular_velocity, t, phase=0.0):
     return CircularMotion(position, velocity, -(w * w)[..., None] * position)
 
 
-def centripetal_acceleration(speed, radius):
-    """Magnitude ``v^2 / r`` of the acceleration of uniform circular motion (Eq. B.101)."""
+def centripetal_acceleration(speed: npt.ArrayLike, radius: npt.ArrayLike) -> float | np.ndarray:
+    """Magnitude ``v^2 / r`` of the acceleration of uniform circular motion (Eq. B.101).
+
+    Parameters
+    ----------
+    speed : float or (...) array_like
+        Speed v along the circle.
+    radius : float or (...) array_like
+        Radius r, positive; broadcasts against ``speed``.
+
+    Returns
+    -------
+    float or (...) numpy.ndarray
+        ``v^2 / r``.
+
+    Raises
+    ------
+    InvalidInputError
+        For a radius that is not positive.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> float(dynamics.centripetal_acceleration(3.0, 2.0))
+    4.5
+    """
     v = as_float_array(speed, "speed")
     return v * v / _positive(radius, "radius")
 
@@ -106,40 +183,179 @@ def _radial(direction):
     return unit_vectors(_vector(direction, "direction"), "direction")
 
 
-def centripetal_force(mass, speed, radius, direction=None):
+def centripetal_force(mass: npt.ArrayLike, speed: npt.ArrayLike, radius: npt.ArrayLike,
+                      direction: npt.ArrayLike | None = None) -> float | np.ndarray:
     """Force ``-m v^2 R / r`` holding a body on its circle (Eqs. B.110-B.111, B.121).
 
-    ``direction`` is R, from the centre towards the body; without it the
-    (positive) magnitude ``m v^2 / r`` is returned.
+    Parameters
+    ----------
+    mass, speed, radius : float or (...) array_like
+        m (positive), v and r (positive); they broadcast.
+    direction : (..., 3) array_like, optional
+        R, from the centre towards the body (normalised here).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The force vector ``(..., 3)``, pointing to the centre; without
+        ``direction`` its (positive) magnitude ``m v^2 / r``.
+
+    Raises
+    ------
+    InvalidInputError
+        For a mass or radius that is not positive.
+    DegenerateGeometryError
+        For a zero direction.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> float(dynamics.centripetal_force(2.0, 3.0, 1.5))
+    12.0
+    >>> np.round(dynamics.centripetal_force(2.0, 3.0, 1.5, direction=[1.0, 2.0, 2.0]), 6).tolist()
+    [-4.0, -8.0, -8.0]
     """
     magnitude = _positive(mass, "mass") * centripetal_acceleration(speed, radius)
     return magnitude if direction is None else -magnitude[..., None] * _radial(direction)
 
 
-def centrifugal_force(mass, speed, radius, direction=None):
+def centrifugal_force(mass: npt.ArrayLike, speed: npt.ArrayLike, radius: npt.ArrayLike,
+                      direction: npt.ArrayLike | None = None) -> float | np.ndarray:
     """Fictitious force ``+m v^2 R / r`` seen in the rotating frame (Eq. B.122 as corrected).
 
     B.122 prints ``-(ma) = -m v^2 R / r``, but with ``a = -v^2 R / r``
     (B.121) ``-(ma)`` points outward, along +R, as a centrifugal force does.
+
+    Parameters
+    ----------
+    mass, speed, radius : float or (...) array_like
+        m (positive), v and r (positive); they broadcast.
+    direction : (..., 3) array_like, optional
+        R, from the centre towards the body (normalised here).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The force vector ``(..., 3)``, pointing outward; without
+        ``direction`` its magnitude ``m v^2 / r``.
+
+    Raises
+    ------
+    InvalidInputError
+        For a mass or radius that is not positive.
+    DegenerateGeometryError
+        For a zero direction.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> np.round(dynamics.centrifugal_force(2.0, 3.0, 1.5, direction=[1.0, 2.0, 2.0]), 6).tolist()
+    [4.0, 8.0, 8.0]
     """
     magnitude = _positive(mass, "mass") * centripetal_acceleration(speed, radius)
     return magnitude if direction is None else magnitude[..., None] * _radial(direction)
 
 
-def gravitational_force(m1, m2, r, G=GRAVITATIONAL_CONSTANT):
-    """Magnitude ``G m1 m2 / r^2`` of Newton's gravitation (Eq. B.108)."""
+def gravitational_force(m1: npt.ArrayLike, m2: npt.ArrayLike, r: npt.ArrayLike,
+                        G: float = GRAVITATIONAL_CONSTANT) -> float | np.ndarray:
+    """Magnitude ``G m1 m2 / r^2`` of Newton's gravitation (Eq. B.108).
+
+    Parameters
+    ----------
+    m1, m2 : float or (...) array_like
+        The two masses in kg, positive.
+    r : float or (...) array_like
+        Distance between their centres in m, positive.
+    G : float, optional
+        The gravitational constant.
+
+    Returns
+    -------
+    float or (...) numpy.ndarray
+        The attraction in N.
+
+    Raises
+    ------
+    InvalidInputError
+        For a mass or distance that is not positive.
+
+    Examples
+    --------
+    The weight of 1 kg at the Earth's surface:
+
+    >>> from animtools import dynamics
+    >>> round(float(dynamics.gravitational_force(5.972e24, 1.0, 6.371e6)), 2)
+    9.82
+    """
     return G * _positive(m1, "m1") * _positive(m2, "m2") / _positive(r, "r") ** 2
 
 
-def orbital_speed(central_mass, radius, G=GRAVITATIONAL_CONSTANT):
-    """Speed ``sqrt(G M / r)`` of a circular orbit (Eq. B.112)."""
+def orbital_speed(central_mass: npt.ArrayLike, radius: npt.ArrayLike,
+                  G: float = GRAVITATIONAL_CONSTANT) -> float | np.ndarray:
+    """Speed ``sqrt(G M / r)`` of a circular orbit (Eq. B.112).
+
+    Parameters
+    ----------
+    central_mass : float or (...) array_like
+        M in kg, positive.
+    radius : float or (...) array_like
+        Orbit radius in m, positive.
+    G : float, optional
+        The gravitational constant.
+
+    Returns
+    -------
+    float or (...) numpy.ndarray
+        The speed in m/s.
+
+    Raises
+    ------
+    InvalidInputError
+        For a mass or radius that is not positive.
+
+    Examples
+    --------
+    A low Earth orbit, 400 km up:
+
+    >>> from animtools import dynamics
+    >>> round(float(dynamics.orbital_speed(5.972e24, 6.771e6)))
+    7672
+    """
     return np.sqrt(G * _positive(central_mass, "central_mass") / _positive(radius, "radius"))
 
 
-def projectile(t, position0, velocity0, gravity=(0.0, 0.0, -STANDARD_GRAVITY)):
-    """Position and velocity under constant gravity (Eq. B.95 with a start):
-    ``p = p0 + v0 t + g t^2 / 2``, ``v = v0 + g t``.  ``t`` (...) broadcasts
-    against the ``(..., 3)`` vectors."""
+def projectile(t: npt.ArrayLike, position0: npt.ArrayLike, velocity0: npt.ArrayLike,
+               gravity: npt.ArrayLike = (0.0, 0.0, -STANDARD_GRAVITY)) -> tuple[np.ndarray, np.ndarray]:
+    """Position and velocity under constant gravity (Eq. B.95 with a start).
+
+    ``p = p0 + v0 t + g t^2 / 2`` and ``v = v0 + g t``.
+
+    Parameters
+    ----------
+    t : float or (...) array_like
+        Time since the start; broadcasts against the vectors.
+    position0, velocity0 : (..., 3) array_like
+        Position and velocity at t = 0.
+    gravity : (..., 3) array_like, optional
+        The acceleration g.
+
+    Returns
+    -------
+    position, velocity : (..., 3) numpy.ndarray
+        The state at ``t``.
+
+    Raises
+    ------
+    InvalidInputError
+        For wrong shapes or non-finite input.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> p, v = dynamics.projectile(1.0, [0.0, 0.0, 0.0], [1.0, 0.0, 10.0], gravity=(0.0, 0.0, -10.0))
+    >>> p.tolist(), v.tolist()
+    ([1.0, 0.0, 5.0], [1.0, 0.0, 0.0])
+    """
     t = as_float_array(t, "t")[..., None]
     p0 = _vector(position0, "position0")
     v0 = _vector(velocity0, "velocity0")
@@ -147,27 +363,108 @@ def projectile(t, position0, velocity0, gravity=(0.0, 0.0, -STANDARD_GRAVITY)):
     return p0 + v0 * t + 0.5 * g * t * t, v0 + g * t
 
 
-def stokes_drag_coefficient(radius, viscosity):
-    """``K n = 6 pi R n`` of the linear drag ``F = -K n v`` on a sphere (Eqs. B.116-B.117)."""
+def stokes_drag_coefficient(radius: npt.ArrayLike, viscosity: npt.ArrayLike) -> float | np.ndarray:
+    """``K n = 6 pi R n`` of the linear drag ``F = -K n v`` on a sphere (Eqs. B.116-B.117).
+
+    Parameters
+    ----------
+    radius : float or (...) array_like
+        Sphere radius R in m, positive.
+    viscosity : float or (...) array_like
+        Dynamic viscosity n of the fluid in Pa s, non-negative.
+
+    Returns
+    -------
+    float or (...) numpy.ndarray
+        The drag coefficient in N s/m.
+
+    Raises
+    ------
+    InvalidInputError
+        For a radius that is not positive or a negative viscosity.
+
+    Examples
+    --------
+    A 1 cm ball in air:
+
+    >>> from animtools import dynamics
+    >>> print(f"{float(dynamics.stokes_drag_coefficient(0.01, 1.8e-5)):.4g}")
+    3.393e-06
+    """
     return 6.0 * np.pi * _positive(radius, "radius") * _positive(viscosity, "viscosity", allow_zero=True)
 
 
-def terminal_velocity(mass, drag, gravity=(0.0, 0.0, -STANDARD_GRAVITY)):
+def terminal_velocity(mass: npt.ArrayLike, drag: npt.ArrayLike,
+                      gravity: npt.ArrayLike = (0.0, 0.0, -STANDARD_GRAVITY)) -> np.ndarray:
     """Terminal velocity ``m g / (K n)`` (Eq. B.119), as a vector along ``gravity``.
 
-    ``drag`` is the coefficient ``K n`` of :func:`stokes_drag_coefficient`.
+    Parameters
+    ----------
+    mass : float or (...) array_like
+        m in kg, positive.
+    drag : float or (...) array_like
+        The coefficient ``K n`` of :func:`stokes_drag_coefficient`, positive.
+    gravity : (..., 3) array_like, optional
+        The acceleration g.
+
+    Returns
+    -------
+    (..., 3) numpy.ndarray
+        The velocity at which drag balances gravity.
+
+    Raises
+    ------
+    InvalidInputError
+        For a mass or drag that is not positive.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> dynamics.terminal_velocity(2.0, 0.5, gravity=(0.0, 0.0, -9.8)).tolist()
+    [0.0, 0.0, -39.2]
     """
     m = _positive(mass, "mass")
     return (m / _positive(drag, "drag"))[..., None] * _vector(gravity, "gravity")
 
 
-def stokes_fall(t, mass, drag, position0=(0.0, 0.0, 0.0), velocity0=(0.0, 0.0, 0.0),
-                gravity=(0.0, 0.0, -STANDARD_GRAVITY)):
+def stokes_fall(t: npt.ArrayLike, mass: npt.ArrayLike, drag: npt.ArrayLike,
+                position0: npt.ArrayLike = (0.0, 0.0, 0.0), velocity0: npt.ArrayLike = (0.0, 0.0, 0.0),
+                gravity: npt.ArrayLike = (0.0, 0.0, -STANDARD_GRAVITY)) -> tuple[np.ndarray, np.ndarray]:
     """Solution of ``m dv/dt = m g - K n v`` (Eq. B.120) from ``(p0, v0)``.
 
     ``v = v_T + (v0 - v_T) e^{-t/tau}`` and
     ``p = p0 + v_T t + (v0 - v_T) tau (1 - e^{-t/tau})`` with ``tau = m / (K n)``
-    and ``v_T`` the terminal velocity of Eq. B.119.  Returns (position, velocity).
+    and ``v_T`` the terminal velocity of Eq. B.119.
+
+    Parameters
+    ----------
+    t : float or (...) array_like
+        Time since the start.
+    mass, drag : float or (...) array_like
+        m and the drag coefficient ``K n``, both positive.
+    position0, velocity0 : (..., 3) array_like, optional
+        The state at t = 0 (default at rest at the origin).
+    gravity : (..., 3) array_like, optional
+        The acceleration g.
+
+    Returns
+    -------
+    position, velocity : (..., 3) numpy.ndarray
+        The state at ``t``.
+
+    Raises
+    ------
+    InvalidInputError
+        For a mass or drag that is not positive.
+
+    Examples
+    --------
+    The speed approaches the terminal ``m g / (K n) = 5`` m/s:
+
+    >>> from animtools import dynamics
+    >>> p, v = dynamics.stokes_fall([0.0, 1.0, 10.0], 1.0, 2.0, gravity=(0.0, 0.0, -10.0))
+    >>> np.round(v[:, 2], 6).tolist()
+    [0.0, -4.323324, -5.0]
     """
     t = as_float_array(t, "t")[..., None]
     m = _positive(mass, "mass")[..., None]
@@ -182,10 +479,37 @@ def stokes_fall(t, mass, drag, position0=(0.0, 0.0, 0.0), velocity0=(0.0, 0.0, 0
     return p0 + vt * t + (v0 - vt) * tau * grown, vt + (v0 - vt) * (1.0 - grown)
 
 
-def damping_regime(stiffness, damping, mass=1.0):
-    """'undamped', 'underdamped', 'critically damped' or 'overdamped' for
-    ``m x'' + k_d x' + k x = 0`` (Eqs. B.135-B.137): compares ``b = k_d / m``
-    with ``2a``, ``a^2 = k / m``.  Scalars only."""
+def damping_regime(stiffness: float, damping: float, mass: float = 1.0) -> str:
+    """How ``m x'' + k_d x' + k x = 0`` returns to rest (Eqs. B.135-B.137).
+
+    Compares ``b = k_d / m`` with ``2a``, ``a^2 = k / m``.
+
+    Parameters
+    ----------
+    stiffness : float
+        k, non-negative.
+    damping : float
+        k_d, non-negative.
+    mass : float, optional
+        m, positive.
+
+    Returns
+    -------
+    str
+        ``'undamped'``, ``'underdamped'``, ``'critically damped'`` or
+        ``'overdamped'``.
+
+    Raises
+    ------
+    InvalidInputError
+        For a negative stiffness or damping or a mass that is not positive.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> [dynamics.damping_regime(4.0, c) for c in (0.0, 1.0, 4.0, 10.0)]
+    ['undamped', 'underdamped', 'critically damped', 'overdamped']
+    """
     k = float(_positive(stiffness, "stiffness", allow_zero=True))
     c = float(_positive(damping, "damping", allow_zero=True))
     m = float(_positive(mass, "mass"))
@@ -233,7 +557,8 @@ def _envelopes(t, beta, sigma):
     return ec, es
 
 
-def damped_oscillator(t, x0, v0, stiffness, damping=0.0, mass=1.0):
+def damped_oscillator(t: npt.ArrayLike, x0: npt.ArrayLike, v0: npt.ArrayLike, stiffness: npt.ArrayLike,
+                      damping: npt.ArrayLike = 0.0, mass: npt.ArrayLike = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """Displacement and velocity of ``m x'' + k_d x' + k x = 0`` (Eqs. B.135-B.137).
 
     With ``b = k_d / m``, ``a^2 = k / m``, ``beta = b / 2``:
@@ -242,7 +567,38 @@ def damped_oscillator(t, x0, v0, stiffness, damping=0.0, mass=1.0):
     cos(dt), sin(dt)/d with ``d = sqrt(a^2 - b^2/4)`` (under-damped, Eq. B.137
     as corrected: envelope ``e^{-bt/2}``), 1, t (critical) or cosh, sinh/s
     with ``s = sqrt(b^2/4 - a^2)`` (over-damped).  ``k = 0`` gives the pure
-    damping solution ``x0 + v0 (1 - e^{-bt}) / b``.  Everything broadcasts.
+    damping solution ``x0 + v0 (1 - e^{-bt}) / b``.
+
+    Parameters
+    ----------
+    t : float or (...) array_like
+        Time since the start.
+    x0, v0 : float or (...) array_like
+        Displacement and velocity at t = 0.
+    stiffness, damping : float or (...) array_like, optional
+        k and k_d, non-negative (damping default 0).
+    mass : float or (...) array_like, optional
+        m, positive.  Everything broadcasts.
+
+    Returns
+    -------
+    x, v : numpy.ndarray
+        Displacement and velocity at ``t``.
+
+    Raises
+    ------
+    InvalidInputError
+        For a negative stiffness or damping or a mass that is not positive.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> x, v = dynamics.damped_oscillator([0.0, np.pi / 3], 1.0, 0.0, stiffness=1.0)
+    >>> np.round(x, 6).tolist(), np.round(v, 6).tolist()
+    ([1.0, 0.5], [0.0, -0.866025])
+    >>> x, v = dynamics.damped_oscillator(1.0, 1.0, 0.0, stiffness=4.0, damping=4.0)
+    >>> round(float(x), 6), round(float(np.exp(-2.0) * 3.0), 6)
+    (0.406006, 0.406006)
     """
     t = as_float_array(t, "t")
     x0 = as_float_array(x0, "x0")
@@ -254,44 +610,205 @@ def damped_oscillator(t, x0, v0, stiffness, damping=0.0, mass=1.0):
     return ec * x0 + es * (v0 + beta * x0), ec * v0 - es * (beta * v0 + a2 * x0)
 
 
-def kinetic_energy(mass, velocity):
-    """``K = m |v|^2 / 2`` (Eq. B.125); ``velocity`` is (..., 3)."""
+def kinetic_energy(mass: npt.ArrayLike, velocity: npt.ArrayLike) -> float | np.ndarray:
+    """Kinetic energy ``K = m |v|^2 / 2`` (Eq. B.125).
+
+    Parameters
+    ----------
+    mass : float or (...) array_like
+        m, positive.
+    velocity : (..., 3) array_like
+        v.
+
+    Returns
+    -------
+    float or (...) numpy.ndarray
+        K in J.
+
+    Raises
+    ------
+    InvalidInputError
+        For a mass that is not positive or a velocity of the wrong shape.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> float(dynamics.kinetic_energy(2.0, [3.0, 4.0, 0.0]))
+    25.0
+    """
     v = _vector(velocity, "velocity")
     return 0.5 * _positive(mass, "mass") * np.sum(v * v, axis=-1)
 
 
-def potential_energy(mass, height, g=STANDARD_GRAVITY):
-    """Gravitational potential ``U = m g h`` (Eq. B.124)."""
+def potential_energy(mass: npt.ArrayLike, height: npt.ArrayLike, g: float = STANDARD_GRAVITY) -> float | np.ndarray:
+    """Gravitational potential energy ``U = m g h`` (Eq. B.124).
+
+    Parameters
+    ----------
+    mass : float or (...) array_like
+        m, positive.
+    height : float or (...) array_like
+        h above the reference level.
+    g : float, optional
+        The magnitude of gravity.
+
+    Returns
+    -------
+    float or (...) numpy.ndarray
+        U in J.
+
+    Raises
+    ------
+    InvalidInputError
+        For a mass that is not positive.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> round(float(dynamics.potential_energy(2.0, 10.0, g=9.8)), 6)
+    196.0
+    """
     return _positive(mass, "mass") * g * as_float_array(height, "height")
 
 
-def spring_potential_energy(stiffness, displacement):
-    """``U = k x^2 / 2`` (Eq. B.132); ``displacement`` may be a scalar or (..., 3) if given as such."""
+def spring_potential_energy(stiffness: npt.ArrayLike, displacement: npt.ArrayLike) -> float | np.ndarray:
+    """Energy ``U = k x^2 / 2`` stored in a stretched spring (Eq. B.132).
+
+    Parameters
+    ----------
+    stiffness : float or (...) array_like
+        k, non-negative.
+    displacement : float or (...) array_like
+        x, the stretch; an array is taken elementwise (it is not summed over
+        a trailing axis).
+
+    Returns
+    -------
+    float or (...) numpy.ndarray
+        U in J, of the broadcast shape.
+
+    Raises
+    ------
+    InvalidInputError
+        For a negative stiffness.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> round(float(dynamics.spring_potential_energy(100.0, 0.1)), 6)
+    0.5
+    """
     x = as_float_array(displacement, "displacement")
     return 0.5 * _positive(stiffness, "stiffness", allow_zero=True) * x * x
 
 
-def work(force, displacement):
-    """``W = F . d`` for a constant force (Eq. B.123, B.124 for the lift ``m g h``)."""
+def work(force: npt.ArrayLike, displacement: npt.ArrayLike) -> float | np.ndarray:
+    """Work ``W = F . d`` of a constant force (Eq. B.123, B.124 for the lift ``m g h``).
+
+    Parameters
+    ----------
+    force, displacement : (..., 3) array_like
+        F and d; they broadcast.
+
+    Returns
+    -------
+    float or (...) numpy.ndarray
+        W in J.
+
+    Raises
+    ------
+    InvalidInputError
+        For wrong shapes or non-finite input.
+
+    Examples
+    --------
+    Only the displacement along the force counts:
+
+    >>> from animtools import dynamics
+    >>> round(float(dynamics.work([0.0, 0.0, -19.6], [3.0, 0.0, -10.0])), 6)
+    196.0
+    """
     return np.sum(_vector(force, "force") * _vector(displacement, "displacement"), axis=-1)
 
 
-def momentum(masses, velocities):
-    """Total momentum ``sum m_i v_i`` (Eq. B.130) of ``(n,)`` masses and ``(n, 3)`` velocities."""
+def momentum(masses: npt.ArrayLike, velocities: npt.ArrayLike) -> np.ndarray:
+    """Total momentum ``sum m_i v_i`` of a set of bodies (Eq. B.130).
+
+    Parameters
+    ----------
+    masses : (..., n) array_like
+        Positive masses.
+    velocities : (..., n, 3) array_like
+        Their velocities.
+
+    Returns
+    -------
+    (..., 3) numpy.ndarray
+        The total momentum.
+
+    Raises
+    ------
+    InvalidInputError
+        For a mass that is not positive or wrong shapes.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> dynamics.momentum([1.0, 2.0], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).tolist()
+    [1.0, 2.0, 0.0]
+    """
     m = _positive(masses, "masses")
     v = _vector(velocities, "velocities")
     return np.sum(m[..., None] * v, axis=-2)
 
 
-def collide(m1, v1, m2, v2, normal=None, restitution=1.0):
+def collide(m1: npt.ArrayLike, v1: npt.ArrayLike, m2: npt.ArrayLike, v2: npt.ArrayLike,
+            normal: npt.ArrayLike | None = None, restitution: npt.ArrayLike = 1.0
+            ) -> tuple[float | np.ndarray, float | np.ndarray]:
     """Velocities after a collision of two bodies that conserves momentum (Eq. B.130).
 
     The relative normal velocity is reversed and scaled by ``restitution``
     (1: elastic, kinetic energy kept; 0: perfectly inelastic, the bodies
-    move on together along the normal).  1-D when ``normal`` is None (v1,
-    v2 scalars or arrays of them); otherwise (..., 3) vectors and the
-    impulse acts along ``normal`` only, tangential velocities unchanged.
-    Returns ``(v1', v2')``.
+    move on together along the normal).
+
+    Parameters
+    ----------
+    m1, m2 : float or (...) array_like
+        The masses, positive.
+    v1, v2 : float or (...) array_like, or (..., 3) array_like
+        Their velocities before the impact: scalars (or arrays of them) for
+        a 1-D collision when ``normal`` is None, else 3-vectors.
+    normal : (..., 3) array_like, optional
+        The contact normal (normalised here); the impulse acts along it
+        only, tangential velocities are unchanged.
+    restitution : float or (...) array_like, optional
+        e in [0, 1].
+
+    Returns
+    -------
+    v1_after, v2_after : float or numpy.ndarray
+        The velocities after the impact, shaped as the inputs.
+
+    Raises
+    ------
+    InvalidInputError
+        For a mass that is not positive or a restitution outside [0, 1].
+    DegenerateGeometryError
+        For a zero normal.
+
+    Examples
+    --------
+    Equal masses exchange velocities in an elastic collision and move on
+    together in an inelastic one:
+
+    >>> from animtools import dynamics
+    >>> [float(v) for v in dynamics.collide(1.0, 2.0, 1.0, 0.0)]
+    [0.0, 2.0]
+    >>> [float(v) for v in dynamics.collide(1.0, 2.0, 1.0, 0.0, restitution=0.0)]
+    [1.0, 1.0]
+    >>> v1, v2 = dynamics.collide(1.0, [1.0, 1.0, 0.0], 3.0, [0.0, 0.0, 0.0], normal=[1.0, 0.0, 0.0])
+    >>> v1.tolist(), v2.tolist()
+    ([-0.5, 1.0, 0.0], [0.5, 0.0, 0.0])
     """
     m1 = _positive(m1, "m1")
     m2 = _positive(m2, "m2")
@@ -312,10 +829,31 @@ def collide(m1, v1, m2, v2, normal=None, restitution=1.0):
     return v1 - j / m1[..., None], v2 + j / m2[..., None]
 
 
-def box_inertia(mass, size):
+def box_inertia(mass: npt.ArrayLike, size: npt.ArrayLike) -> np.ndarray:
     """Inertia tensor of a solid box about its centre (Eq. B.144).
 
-    ``size`` is (..., 3), the side lengths a, b, c along x, y, z.
+    Parameters
+    ----------
+    mass : float or (...) array_like
+        M, positive.
+    size : (..., 3) array_like
+        The side lengths a, b, c along x, y, z, positive.
+
+    Returns
+    -------
+    (..., 3, 3) numpy.ndarray
+        ``M / 12 diag(b^2 + c^2, a^2 + c^2, a^2 + b^2)``.
+
+    Raises
+    ------
+    InvalidInputError
+        For a mass or side that is not positive.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> dynamics.box_inertia(12.0, [1.0, 2.0, 3.0]).tolist()
+    [[13.0, 0.0, 0.0], [0.0, 10.0, 0.0], [0.0, 0.0, 5.0]]
     """
     m = _positive(mass, "mass")
     a, b, c = np.moveaxis(_positive(_vector(size, "size"), "size"), -1, 0)
@@ -323,8 +861,32 @@ def box_inertia(mass, size):
     return diagonal[..., :, None] * np.eye(3)
 
 
-def sphere_inertia(mass, radius):
-    """Inertia tensor ``2 M R^2 / 5 E`` of a solid sphere about its centre (Eq. B.145)."""
+def sphere_inertia(mass: npt.ArrayLike, radius: npt.ArrayLike) -> np.ndarray:
+    """Inertia tensor ``2 M R^2 / 5 E`` of a solid sphere about its centre (Eq. B.145).
+
+    Parameters
+    ----------
+    mass : float or (...) array_like
+        M, positive.
+    radius : float or (...) array_like
+        R, positive.
+
+    Returns
+    -------
+    (..., 3, 3) numpy.ndarray
+        The tensor, a multiple of the identity E.
+
+    Raises
+    ------
+    InvalidInputError
+        For a mass or radius that is not positive.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> np.diag(dynamics.sphere_inertia(5.0, 2.0)).tolist()
+    [8.0, 8.0, 8.0]
+    """
     moment = 0.4 * _positive(mass, "mass") * _positive(radius, "radius") ** 2
     return moment[..., None, None] * np.eye(3)
 
@@ -337,14 +899,42 @@ def _inertia(value, name="inertia"):
     return inertia
 
 
-def parallel_axis(inertia, mass, offset):
+def parallel_axis(inertia: npt.ArrayLike, mass: npt.ArrayLike, offset: npt.ArrayLike) -> np.ndarray:
     """Inertia about parallel axes through a point ``offset`` from the centre of mass.
 
     Eq. B.146 as corrected: ``I' = I + M (|d|^2 E - d d^T)`` -- diagonal
     ``I_xx + M (Y^2 + Z^2)`` etc. and off-diagonal ``-I_xy - M X Y`` etc. in
-    the signed-matrix form of B.141.  ``inertia`` must be about the centre
-    of mass (the rule does not chain from an arbitrary point).  The sign of
-    ``offset`` does not matter.
+    the signed-matrix form of B.141.
+
+    Parameters
+    ----------
+    inertia : (..., 3, 3) array_like
+        Symmetric inertia tensor about the centre of mass (the rule does not
+        chain from an arbitrary point).
+    mass : float or (...) array_like
+        M, positive.
+    offset : (..., 3) array_like
+        d, from the centre of mass to the new point; its sign does not
+        matter.
+
+    Returns
+    -------
+    (..., 3, 3) numpy.ndarray
+        The inertia about the new point.
+
+    Raises
+    ------
+    InvalidInputError
+        For an asymmetric tensor or a mass that is not positive.
+
+    Examples
+    --------
+    A sphere turning about an axis 1 m from its centre:
+
+    >>> from animtools import dynamics
+    >>> shifted = dynamics.parallel_axis(dynamics.sphere_inertia(5.0, 2.0), 5.0, [0.0, 0.0, 1.0])
+    >>> np.diag(shifted).tolist()
+    [13.0, 13.0, 8.0]
     """
     inertia = _inertia(inertia)
     m = _positive(mass, "mass")
@@ -354,10 +944,35 @@ def parallel_axis(inertia, mass, offset):
     return inertia + m[..., None, None] * shift
 
 
-def rotate_inertia(inertia, rotation):
-    """Inertia expressed in a rotated frame, ``R I R^T`` (Eq. B.147; ``R^-1 = R^T``).
+def rotate_inertia(inertia: npt.ArrayLike, rotation: npt.ArrayLike) -> np.ndarray:
+    """Inertia of a body turned by ``rotation``, ``R I R^T`` (Eq. B.147; ``R^-1 = R^T``).
 
-    ``rotation`` (..., 3, 3) must be orthogonal with determinant +1 (to 1e-6).
+    Parameters
+    ----------
+    inertia : (..., 3, 3) array_like
+        Symmetric inertia tensor.
+    rotation : (..., 3, 3) array_like
+        Orthogonal with determinant +1 (to 1e-6).
+
+    Returns
+    -------
+    (..., 3, 3) numpy.ndarray
+        The rotated tensor.
+
+    Raises
+    ------
+    InvalidInputError
+        For an asymmetric tensor or a matrix that is not a proper rotation.
+
+    Examples
+    --------
+    A quarter turn about z swaps the x and y moments:
+
+    >>> from animtools import dynamics
+    >>> quarter_turn = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    >>> turned = dynamics.rotate_inertia(dynamics.box_inertia(12.0, [1.0, 2.0, 3.0]), quarter_turn)
+    >>> np.diag(turned).tolist()
+    [10.0, 13.0, 5.0]
     """
     inertia = _inertia(inertia)
     r = as_float_array(rotation, "rotation", trailing=(3, 3))
@@ -370,9 +985,30 @@ def rotate_inertia(inertia, rotation):
 class MassProperties(NamedTuple):
     """Result of :func:`mesh_mass_properties`.
 
-    ``inertia`` is about the centre of mass, axes parallel to the mesh's;
-    ``principal_moments`` (ascending) and ``principal_axes`` (columns) are
-    its eigen-decomposition.
+    Attributes
+    ----------
+    volume : float
+        Enclosed volume.
+    mass : float
+        ``density * volume``.
+    center_of_mass : (3,) numpy.ndarray
+        In the mesh's coordinates.
+    inertia : (3, 3) numpy.ndarray
+        Inertia tensor about the centre of mass, axes parallel to the
+        mesh's.
+    principal_moments : (3,) numpy.ndarray
+        Eigenvalues of ``inertia``, ascending.
+    principal_axes : (3, 3) numpy.ndarray
+        The matching eigenvectors, as columns.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> corners = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    >>> faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+    >>> properties = dynamics.mesh_mass_properties(corners, faces, density=6.0)
+    >>> round(properties.mass, 6), properties.principal_axes.shape
+    (1.0, (3, 3))
     """
 
     volume: float
@@ -408,7 +1044,8 @@ def _check_closed(triangles, vertex_count):
             f" {tuple(int(i) for i in directed[np.argmax(unmatched)])}; volume and inertia need a watertight mesh")
 
 
-def mesh_mass_properties(vertices, triangles, density=1.0, allow_inside_out=False):
+def mesh_mass_properties(vertices: npt.ArrayLike, triangles: npt.ArrayLike, density: float = 1.0,
+                         allow_inside_out: bool = False) -> MassProperties:
     """Volume, mass, centre of mass and inertia of a solid bounded by a closed triangle mesh.
 
     By the divergence theorem the solid is a sum of signed tetrahedra, one
@@ -424,9 +1061,46 @@ def mesh_mass_properties(vertices, triangles, density=1.0, allow_inside_out=Fals
     counter-clockwise seen from outside (Blender's outward normals).  The
     mesh must be closed and consistently wound (every edge shared by exactly
     two triangles, traversed once each way); disjoint closed shells are
-    fine.  A negative total volume means the faces point inward: that raises
-    unless ``allow_inside_out`` (then the sign is flipped).  Zero volume raises
-    DegenerateGeometryError; non-positive density raises InvalidInputError.
+    fine.
+
+    Parameters
+    ----------
+    vertices : (V, 3) array_like
+        Vertex positions.
+    triangles : (T, 3) array_like of int
+        Vertex indices of each triangle.
+    density : float, optional
+        rho, positive.
+    allow_inside_out : bool, optional
+        Accept a mesh whose faces point inward (negative total volume) and
+        flip its sign, instead of raising.
+
+    Returns
+    -------
+    MassProperties
+        Volume, mass, centre of mass, inertia and its principal frame.
+
+    Raises
+    ------
+    InvalidInputError
+        For bad shapes or indices, a non-positive density, a mesh that is
+        not closed or consistently wound, or inward faces without
+        ``allow_inside_out``.
+    DegenerateGeometryError
+        For a mesh without triangles or enclosing no volume.
+
+    Examples
+    --------
+    The tetrahedron with corners at the origin and the unit points:
+
+    >>> from animtools import dynamics
+    >>> corners = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    >>> faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+    >>> properties = dynamics.mesh_mass_properties(corners, faces)
+    >>> round(properties.volume, 6), np.round(properties.center_of_mass, 6).tolist()
+    (0.166667, [0.25, 0.25, 0.25])
+    >>> np.round(np.diag(properties.inertia), 6).tolist()
+    [0.0125, 0.0125, 0.0125]
     """
     v = as_float_array(vertices, "vertices", trailing=(3,))
     if v.ndim != 2:

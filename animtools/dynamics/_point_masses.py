@@ -12,7 +12,7 @@ Each object is a point mass ``m`` at ``x`` with velocity ``v`` under
   ``mu J`` of tangential velocity, J being the normal impulse per unit mass.
 
 The smooth forces are integrated by any method of
-:data:`animtools.integrators.METHODS`; contacts are resolved after every
+:data:`animtools.dynamics.METHODS`; contacts are resolved after every
 step: a point that ends a step below the ground (or on it and moving
 down) is put back above it -- mirrored and scaled by e if it arrived from the
 air, set on the plane with zero normal velocity if it was already resting
@@ -25,9 +25,11 @@ raises :class:`~animtools.errors.UnstableIntegrationError`.
 """
 
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import as_float_array, describe, first_index
 from ..errors import InvalidInputError, UnstableIntegrationError
@@ -50,17 +52,44 @@ _PROGRESS_EVERY = 4096
 
 
 class SimulationResult(NamedTuple):
-    """Outcome of :func:`simulate_point_masses`.
+    """Outcome of :func:`simulate_point_masses`: the run sampled once per frame.
 
-    ``positions``/``velocities`` are (frames, n, 3), frame 0 being the
-    start; ``times`` (frames,) in seconds from the start; ``energy``,
-    ``kinetic`` and ``potential`` (frames,) are totals over the objects
-    (potential = gravity relative to the ground plane, or to z = 0, plus
-    springs).  ``energy_drift`` is ``energy[-1] - energy[0]`` and
-    ``relative_energy_drift`` divides it by the largest energy in play
-    during the run; with damping, drag, friction or e < 1 the physical
-    losses are part of it, with none of them it is pure integration error.
-    ``step`` is the integration step in seconds, ``substeps`` per frame.
+    Attributes
+    ----------
+    positions : (frames, n, 3) numpy.ndarray
+        Positions of the n objects at every frame; frame 0 is the start.
+    velocities : (frames, n, 3) numpy.ndarray
+        Velocities at the same instants.
+    times : (frames,) numpy.ndarray
+        Seconds since the start.
+    energy : (frames,) numpy.ndarray
+        Total energy ``kinetic + potential`` over the objects, in J.
+    kinetic : (frames,) numpy.ndarray
+        Total kinetic energy (Eq. B.125).
+    potential : (frames,) numpy.ndarray
+        Total potential energy: gravity relative to the ground plane (or to
+        z = 0 without one, Eq. B.124) plus the springs (Eq. B.132).
+    energy_drift : float
+        ``energy[-1] - energy[0]``.
+    relative_energy_drift : float
+        ``energy_drift`` divided by the largest energy in play during the
+        run.  With damping, drag, friction or e < 1 the physical losses are
+        part of it; with none of them it is pure integration error.
+    step : float
+        The integration step in seconds.
+    substeps : int
+        Integration steps per frame.
+    method : str
+        The integration method, a key of :data:`animtools.dynamics.METHODS`.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> result = dynamics.simulate_point_masses([[0.0, 0.0, 1.0]], frame_count=3, fps=24, substeps=2)
+    >>> result.positions.shape, result.times.tolist()
+    ((3, 1, 3), [0.0, 0.041666666666666664, 0.08333333333333333])
+    >>> result.substeps, result.method
+    (2, 'semi_implicit_euler')
     """
 
     positions: np.ndarray
@@ -74,6 +103,29 @@ class SimulationResult(NamedTuple):
     step: float
     substeps: int
     method: str
+
+
+class _Problem(NamedTuple):
+    """The checked inputs of one run, per object where the physics allows it."""
+
+    start_positions: np.ndarray  # (n, 3)
+    start_velocities: np.ndarray  # (n, 3)
+    rest_positions: np.ndarray  # (n, 3)
+    masses: np.ndarray  # (n,)
+    stiffness: np.ndarray  # (n,), k of Eq. B.113
+    # Spring damping (Eq. B.134) and drag (Eq. B.116) are both -c v, so
+    # they act as one coefficient c = k_d + K n.
+    linear_damping: np.ndarray  # (n,)
+    gravity: np.ndarray  # (3,)
+    method: str
+    frame_count: int
+    fps: float
+    substeps: int
+    step: float
+    friction: float
+    restitution: float
+    ground_height: float | None
+    energy_tolerance: float
 
 
 def _per_object(value, n, name, low=0.0, high=np.inf, strict=False):
@@ -91,10 +143,45 @@ def _per_object(value, n, name, low=0.0, high=np.inf, strict=False):
     return array
 
 
-def point_mass_energy(positions, velocities, masses, rest_positions, gravity, stiffness, ground_height=0.0):
-    """Kinetic and potential energy per object: ``m |v|^2 / 2`` (Eq. B.125) and
-    ``-m g . (x - (0, 0, ground)) + k |x - x_rest|^2 / 2`` (Eqs. B.124, B.132).
-    Arrays (..., n, 3) and (n,); returns (kinetic, potential), each (..., n)."""
+def point_mass_energy(positions: npt.ArrayLike, velocities: npt.ArrayLike, masses: np.ndarray | float,
+                      rest_positions: npt.ArrayLike, gravity: npt.ArrayLike, stiffness: np.ndarray | float,
+                      ground_height: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Kinetic and potential energy of each point mass.
+
+    Kinetic ``m |v|^2 / 2`` (Eq. B.125); potential
+    ``-m g . (x - (0, 0, ground_height)) + k |x - x_rest|^2 / 2`` (Eqs. B.124
+    and B.132), the energy :func:`simulate_point_masses` accounts for.
+    Inputs are not checked, and ``masses`` and ``stiffness`` are used as
+    given, so they must be numbers or numpy arrays (not lists).
+
+    Parameters
+    ----------
+    positions, velocities : (..., n, 3) array_like
+        Positions and velocities of the n objects (any leading dimensions,
+        e.g. frames).
+    masses, stiffness : float or (n,) numpy.ndarray
+        Masses and spring stiffnesses.
+    rest_positions : (n, 3) array_like
+        Rest positions of the springs.
+    gravity : (3,) array_like
+        The acceleration of gravity.
+    ground_height : float, optional
+        Height at which the gravitational energy is zero.
+
+    Returns
+    -------
+    kinetic, potential : (..., n) numpy.ndarray
+        Per-object energies in J.
+
+    Examples
+    --------
+    >>> from animtools import dynamics
+    >>> kinetic, potential = dynamics.point_mass_energy(
+    ...     [[0.0, 0.0, 2.0]], [[3.0, 0.0, 4.0]], np.array([2.0]), [[0.0, 0.0, 1.0]],
+    ...     (0.0, 0.0, -10.0), np.array([100.0]))
+    >>> kinetic.tolist(), potential.tolist()
+    ([25.0], [90.0])
+    """
     x = np.asarray(positions, dtype=np.float64)
     v = np.asarray(velocities, dtype=np.float64)
     g = np.asarray(gravity, dtype=np.float64)
@@ -105,143 +192,161 @@ def point_mass_energy(positions, velocities, masses, rest_positions, gravity, st
     return kinetic, potential
 
 
-def simulate_point_masses(positions, velocities=None, masses=1.0, rest_positions=None, *, frame_count,
-                          fps=24.0, substeps=None, step=None, method="semi_implicit_euler",
-                          gravity=(0.0, 0.0, -STANDARD_GRAVITY), stiffness=0.0, damping=0.0, drag=0.0,
-                          ground_height=None, friction=0.0, restitution=0.0, energy_tolerance=0.5,
-                          progress=None):
+def simulate_point_masses(positions: npt.ArrayLike, velocities: npt.ArrayLike | None = None,
+                          masses: npt.ArrayLike = 1.0, rest_positions: npt.ArrayLike | None = None, *,
+                          frame_count: int, fps: float = 24.0, substeps: int | None = None,
+                          step: float | None = None, method: str = "semi_implicit_euler",
+                          gravity: npt.ArrayLike = (0.0, 0.0, -STANDARD_GRAVITY), stiffness: npt.ArrayLike = 0.0,
+                          damping: npt.ArrayLike = 0.0, drag: npt.ArrayLike = 0.0,
+                          ground_height: float | None = None, friction: float = 0.0, restitution: float = 0.0,
+                          energy_tolerance: float = 0.5,
+                          progress: Callable[[int, int], object] | None = None) -> SimulationResult:
     """Simulate n point masses and sample them once per frame.
 
-    positions, velocities, rest_positions: (n, 3) (velocities default to
-    zero, rest positions to the start positions).  masses, stiffness k
-    (N/m), damping k_d (N s/m), drag K n (N s/m): one number or one per
-    object; masses must be positive, the rest non-negative.
-    frame_count: number of frames returned, the first being the start state
-    (a Blender range start..end gives ``end - start + 1``).  fps: frames per
-    second.  Either ``substeps`` (integration steps per frame, default 10)
-    or ``step`` (largest step in seconds; rounded down so that a frame is a
-    whole number of steps).  method: a name of
-    :data:`animtools.integrators.METHODS`.  gravity: (3,) acceleration.
-    ground_height: z of the ground plane, None for no ground; friction
-    mu >= 0 and restitution e in [0, 1] act only with a ground.
-    energy_tolerance: the run is declared unstable when the total energy
-    rises above its start by more than this fraction of the energy in play.
-    progress: optional ``progress(done, total)``, called with integration
-    steps done after every frame (and every few thousand steps within
-    one); whatever it raises stops the run and propagates.
+    Forces as in the module introduction: gravity (Eq. B.102), a damped
+    spring to the rest position (Eqs. B.113, B.134), drag (Eq. B.116) and an
+    optional ground plane with restitution and Coulomb friction (Eq. B.115).
 
-    A run of more than :data:`MAX_STEPS` integration steps
-    (``(frame_count - 1) * substeps``), or of more than
-    :data:`MAX_OBJECT_STEPS` steps times objects, is refused before it
-    starts.
+    Parameters
+    ----------
+    positions : (n, 3) array_like
+        Start positions, n >= 1.
+    velocities, rest_positions : (n, 3) array_like, optional
+        Start velocities (default zero) and spring rest positions (default
+        the start positions).
+    masses : float or (n,) array_like, optional
+        Masses in kg, positive.
+    frame_count : int
+        Number of frames returned, the first being the start state (a
+        Blender range start..end gives ``end - start + 1``).
+    fps : float, optional
+        Frames per second.
+    substeps, step : optional
+        Either ``substeps``, integration steps per frame (default 10), or
+        ``step``, the largest step in seconds (shortened so that a frame is a
+        whole number of steps); not both.
+    method : str, optional
+        A name of :data:`animtools.dynamics.METHODS`.
+    gravity : (3,) array_like, optional
+        The acceleration of gravity.
+    stiffness, damping, drag : float or (n,) array_like, optional
+        Spring stiffness k (N/m), spring damping k_d and drag K n (N s/m),
+        all non-negative.
+    ground_height : float or None, optional
+        z of the ground plane; None for no ground.
+    friction, restitution : float, optional
+        Coulomb coefficient mu >= 0 and restitution e in [0, 1]; they act
+        only with a ground.
+    energy_tolerance : float, optional
+        The run is declared unstable when the total energy rises above its
+        start by more than this fraction of the energy in play.
+    progress : callable, optional
+        ``progress(done, total)`` with integration steps done, called after
+        every frame (and every few thousand steps within one); whatever it
+        raises stops the run and propagates.
 
-    Returns a :class:`SimulationResult`.  Raises InvalidInputError on bad
-    input (zero or negative masses, wrong shapes, ...) and
-    UnstableIntegrationError when the run blows up.
+    Returns
+    -------
+    SimulationResult
+        Positions, velocities and energies at every frame.
+
+    Raises
+    ------
+    InvalidInputError
+        On bad input (zero or negative masses, wrong shapes, an unknown
+        method, ...) and for a run of more than :data:`MAX_STEPS`
+        integration steps (``(frame_count - 1) * substeps``) or more than
+        :data:`MAX_OBJECT_STEPS` steps times objects, before it starts.
+    UnstableIntegrationError
+        When the state stops being finite or the energy rises.
+
+    Examples
+    --------
+    A ball dropped from 1 m bounces on the ground, losing energy at each
+    impact:
+
+    >>> from animtools import dynamics
+    >>> result = dynamics.simulate_point_masses(
+    ...     [[0.0, 0.0, 1.0]], frame_count=49, fps=24, ground_height=0.0, restitution=0.5)
+    >>> heights = result.positions[:, 0, 2]
+    >>> bool(heights.min() >= 0.0), round(float(heights[-1]), 3)
+    (True, 0.0)
+    >>> bool(result.energy[-1] < 0.01 * result.energy[0])
+    True
+
+    Without a ground, leapfrog (second order) follows the free fall of
+    Eq. B.95 exactly:
+
+    >>> fall = dynamics.simulate_point_masses([[0.0, 0.0, 1.0]], frame_count=25, fps=24, method="leapfrog")
+    >>> round(float(fall.positions[-1, 0, 2]), 6), round(1.0 - dynamics.STANDARD_GRAVITY / 2, 6)
+    (-3.903325, -3.903325)
     """
-    x0 = as_float_array(positions, "positions", trailing=(3,))
-    if x0.ndim != 2 or x0.shape[0] == 0:
-        raise InvalidInputError(f"positions must have shape (n, 3) with n >= 1, got {x0.shape}")
-    n = x0.shape[0]
-    v0 = np.zeros_like(x0) if velocities is None else as_float_array(velocities, "velocities", trailing=(3,))
-    rest = x0.copy() if rest_positions is None else as_float_array(rest_positions, "rest_positions", trailing=(3,))
-    for name, array in (("velocities", v0), ("rest_positions", rest)):
-        if array.shape != x0.shape:
-            raise InvalidInputError(f"{name} must have the shape of positions {x0.shape}, got {array.shape}")
-    m = _per_object(masses, n, "masses", strict=True)
-    k = _per_object(stiffness, n, "stiffness")
-    c = _per_object(damping, n, "damping") + _per_object(drag, n, "drag")
+    problem = _validated_problem(
+        positions, velocities, masses, rest_positions, frame_count=frame_count, fps=fps, substeps=substeps,
+        step=step, method=method, gravity=gravity, stiffness=stiffness, damping=damping, drag=drag,
+        ground_height=ground_height, friction=friction, restitution=restitution, energy_tolerance=energy_tolerance)
+    accel, accel_jacobian = _smooth_acceleration(problem)
+    integrator = SecondOrderIntegrator(problem.method, accel, 0.0, problem.start_positions,
+                                       problem.start_velocities, problem.step, accel_jacobian)
+    ledger = _EnergyLedger(problem)
+    frame_positions, frame_velocities = _run_frames(integrator, problem, ledger, progress)
+    energy, kinetic, potential, drift, relative_drift = ledger.totals(frame_positions, frame_velocities)
+    return SimulationResult(frame_positions, frame_velocities, np.arange(problem.frame_count) / problem.fps,
+                            energy, kinetic, potential, drift, relative_drift, problem.step, problem.substeps,
+                            problem.method)
+
+
+# -- validation -------------------------------------------------------------
+
+def _validated_problem(positions, velocities, masses, rest_positions, *, frame_count, fps, substeps, step, method,
+                       gravity, stiffness, damping, drag, ground_height, friction, restitution, energy_tolerance):
+    """Check every input of :func:`simulate_point_masses`, in the order its messages promise."""
+    start_positions, start_velocities, rest = _start_state(positions, velocities, rest_positions)
+    count = start_positions.shape[0]
+    object_masses = _per_object(masses, count, "masses", strict=True)
+    object_stiffness = _per_object(stiffness, count, "stiffness")
+    linear_damping = _per_object(damping, count, "damping") + _per_object(drag, count, "drag")
     g = as_float_array(gravity, "gravity", trailing=(3,))
     if g.shape != (3,):
         raise InvalidInputError(f"gravity must be one 3-vector, got shape {g.shape}")
     if method not in METHODS:
         raise InvalidInputError(f"unknown integration method {describe(method)}; choose one of {', '.join(METHODS)}")
-    if int(frame_count) != frame_count or frame_count < 1:
-        raise InvalidInputError(f"frame_count must be a positive integer, got {describe(frame_count)}")
-    frame_count = int(frame_count)
-    fps = float(fps)
-    if not (math.isfinite(fps) and fps > 0):
-        raise InvalidInputError(f"fps must be positive, got {describe(fps)}")
-    substeps = _substeps(substeps, step, fps)
-    _check_work(frame_count, substeps, n)
-    h = 1.0 / (fps * substeps)
+    frame_count, fps, substeps = _frame_timing(frame_count, fps, substeps, step)
+    _check_work(frame_count, substeps, count)
     mu = float(_per_object(friction, 1, "friction")[0])
     e = float(_per_object(restitution, 1, "restitution", high=1.0)[0])
     ground = None if ground_height is None else float(as_float_array(ground_height, "ground_height"))
     tolerance = float(energy_tolerance)
     if not tolerance > 0:
         raise InvalidInputError(f"energy_tolerance must be positive, got {describe(energy_tolerance)}")
+    return _Problem(start_positions, start_velocities, rest, object_masses, object_stiffness, linear_damping, g,
+                    method, frame_count, fps, substeps, 1.0 / (fps * substeps), mu, e, ground, tolerance)
 
-    k_m = (k / m)[:, None]
-    c_m = (c / m)[:, None]
 
-    def accel(t, x, v):
-        return g - k_m * (x - rest) - c_m * v
+def _start_state(positions, velocities, rest_positions):
+    """Start positions, start velocities and rest positions, all (n, 3)."""
+    start_positions = as_float_array(positions, "positions", trailing=(3,))
+    if start_positions.ndim != 2 or start_positions.shape[0] == 0:
+        raise InvalidInputError(f"positions must have shape (n, 3) with n >= 1, got {start_positions.shape}")
+    start_velocities = (np.zeros_like(start_positions) if velocities is None
+                        else as_float_array(velocities, "velocities", trailing=(3,)))
+    rest = (start_positions.copy() if rest_positions is None
+            else as_float_array(rest_positions, "rest_positions", trailing=(3,)))
+    for name, array in (("velocities", start_velocities), ("rest_positions", rest)):
+        if array.shape != start_positions.shape:
+            raise InvalidInputError(
+                f"{name} must have the shape of positions {start_positions.shape}, got {array.shape}")
+    return start_positions, start_velocities, rest
 
-    def accel_jacobian(t, x, v):
-        eye = np.eye(3)
-        return -k_m[:, :, None] * eye, -c_m[:, :, None] * eye
 
-    integrator = SecondOrderIntegrator(method, accel, 0.0, x0, v0, h, accel_jacobian)
-    xs = np.empty((frame_count, n, 3))
-    vs = np.empty_like(xs)
-    xs[0], vs[0] = x0, v0
-    reference_height = 0.0 if ground is None else ground
-
-    def energies(x, v):
-        return point_mass_energy(x, v, m, rest, g, k, reference_height)
-
-    kin0, pot0 = energies(x0, v0)
-    grav0 = -m * ((x0 - [0.0, 0.0, reference_height]) @ g)
-    energy0 = float(np.sum(kin0 + pot0))
-    # Energy "in play": kinetic + spring energy + gravitational energy
-    # released so far; a floor keeps an object at rest from dividing by 0.
-    floor = 1e-12 * (abs(energy0) + float(np.sum(m)) * (1.0 + float(np.linalg.norm(g))))
-    omega_h = float(np.sqrt(np.max(k / m))) * h
-
-    def unstable(reason, t):
-        hint = f"; the stiffest spring has omega h = {omega_h:.3g}" if omega_h > 0 else ""
-        return UnstableIntegrationError(
-            f"the simulation became unstable ({reason}) at t = {t:.4g} s with step {h:.3g} s{hint}; "
-            f"use more substeps (e.g. {4 * substeps} per frame), a softer spring, or method 'implicit_euler'",
-            time=t, step=h)
-
-    total_steps = (frame_count - 1) * substeps
-    with np.errstate(over="ignore", invalid="ignore"):
-        for frame in range(1, frame_count):
-            for sub in range(substeps):
-                if progress is not None and sub and sub % _PROGRESS_EVERY == 0:
-                    progress((frame - 1) * substeps + sub, total_steps)
-                start_x, start_v = integrator.x, integrator.v
-                try:
-                    integrator.advance(1)
-                except UnstableIntegrationError:
-                    raise unstable("the state stopped being finite", integrator.t) from None
-                if ground is not None:
-                    _resolve_ground(integrator, start_x, start_v, ground, e, mu)
-            x, v = integrator.x, integrator.v
-            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(v))):
-                raise unstable("the state stopped being finite", integrator.t)
-            kin, pot = energies(x, v)
-            grav = -m * ((x - [0.0, 0.0, reference_height]) @ g)
-            in_play = float(np.sum(kin + pot - grav) + np.sum(np.abs(grav - grav0)))
-            gained = float(np.sum(kin + pot)) - energy0
-            if not np.isfinite(gained) or gained > tolerance * max(in_play, floor) + floor:
-                raise unstable(f"the energy rose by {gained:.3g} J although nothing feeds energy in",
-                               integrator.t)
-            xs[frame], vs[frame] = x, v
-            if progress is not None:
-                progress(frame * substeps, total_steps)
-
-    kin, pot = energies(xs, vs)
-    grav = -m * ((xs - [0.0, 0.0, reference_height]) @ g)
-    in_play = np.sum(kin + pot - grav, axis=-1) + np.sum(np.abs(grav - grav0), axis=-1)
-    kinetic, potential = kin.sum(axis=-1), pot.sum(axis=-1)
-    energy = kinetic + potential
-    drift = float(energy[-1] - energy[0])
-    scale = max(float(np.max(in_play)), floor)
-    return SimulationResult(xs, vs, np.arange(frame_count) / fps, energy, kinetic, potential, drift,
-                            drift / scale, h, substeps, method)
+def _frame_timing(frame_count, fps, substeps, step):
+    """``(frame_count, fps, substeps)`` checked and as int, float, int."""
+    if int(frame_count) != frame_count or frame_count < 1:
+        raise InvalidInputError(f"frame_count must be a positive integer, got {describe(frame_count)}")
+    fps = float(fps)
+    if not (math.isfinite(fps) and fps > 0):
+        raise InvalidInputError(f"fps must be positive, got {describe(fps)}")
+    return int(frame_count), fps, _substeps(substeps, step, fps)
 
 
 def _substeps(substeps, step, fps):
@@ -275,55 +380,175 @@ def _check_work(frame_count, substeps, n):
             f"or bake a shorter range")
 
 
-def _resolve_ground(integrator, start_x, start_v, ground, e, mu):
-    start_z, start_vz = start_x[:, 2], start_v[:, 2]
+# -- the smooth forces and the step loop --------------------------------------
+
+def _smooth_acceleration(problem):
+    """``a = g - (k/m)(x - x_rest) - (c/m) v`` and its Jacobian (Eqs. B.102, B.113, B.116, B.134)."""
+    g, rest = problem.gravity, problem.rest_positions
+    stiffness_per_mass = (problem.stiffness / problem.masses)[:, None]
+    damping_per_mass = (problem.linear_damping / problem.masses)[:, None]
+
+    def accel(t, x, v):
+        return g - stiffness_per_mass * (x - rest) - damping_per_mass * v
+
+    def accel_jacobian(t, x, v):
+        eye = np.eye(3)
+        return -stiffness_per_mass[:, :, None] * eye, -damping_per_mass[:, :, None] * eye
+
+    return accel, accel_jacobian
+
+
+def _run_frames(integrator, problem, ledger, progress):
+    """Positions and velocities (frames, n, 3) at every frame, frame 0 being the start."""
+    frame_count, substeps = problem.frame_count, problem.substeps
+    ground, restitution, friction = problem.ground_height, problem.restitution, problem.friction
+    frame_positions = np.empty((frame_count,) + problem.start_positions.shape)
+    frame_velocities = np.empty_like(frame_positions)
+    frame_positions[0], frame_velocities[0] = problem.start_positions, problem.start_velocities
+    total_steps = (frame_count - 1) * substeps
+    with np.errstate(over="ignore", invalid="ignore"):
+        for frame in range(1, frame_count):
+            for substep in range(substeps):
+                if progress is not None and substep and substep % _PROGRESS_EVERY == 0:
+                    progress((frame - 1) * substeps + substep, total_steps)
+                start_x, start_v = integrator.x, integrator.v
+                try:
+                    integrator.advance(1)
+                except UnstableIntegrationError:
+                    raise _instability(problem, "the state stopped being finite", integrator.t) from None
+                if ground is not None:
+                    _resolve_ground(integrator, start_x, start_v, ground, restitution, friction)
+            ledger.check_frame(integrator.x, integrator.v, integrator.t)
+            frame_positions[frame], frame_velocities[frame] = integrator.x, integrator.v
+            if progress is not None:
+                progress(frame * substeps, total_steps)
+    return frame_positions, frame_velocities
+
+
+def _instability(problem, reason, time):
+    """The UnstableIntegrationError of a run at ``time``, with the remedies that fit it."""
+    h = problem.step
+    omega_h = float(np.sqrt(np.max(problem.stiffness / problem.masses))) * h
+    hint = f"; the stiffest spring has omega h = {omega_h:.3g}" if omega_h > 0 else ""
+    return UnstableIntegrationError(
+        f"the simulation became unstable ({reason}) at t = {time:.4g} s with step {h:.3g} s{hint}; "
+        f"use more substeps (e.g. {4 * problem.substeps} per frame), a softer spring, or method 'implicit_euler'",
+        time=time, step=h)
+
+
+# -- energy bookkeeping -------------------------------------------------------
+
+class _EnergyLedger:
+    """The energy of one run: the check after every frame and the totals of the result.
+
+    Gravity is measured from the ground plane (z = 0 without one).  The
+    energy "in play" is the kinetic plus spring energy plus the gravitational
+    energy released so far; a floor keeps an object at rest from dividing
+    by zero.
+    """
+
+    def __init__(self, problem):
+        self._problem = problem
+        self._reference_height = 0.0 if problem.ground_height is None else problem.ground_height
+        kinetic, potential = self.energies(problem.start_positions, problem.start_velocities)
+        self._start_gravitational = self._gravitational(problem.start_positions)
+        self._start_energy = float(np.sum(kinetic + potential))
+        self.floor = 1e-12 * (abs(self._start_energy)
+                              + float(np.sum(problem.masses)) * (1.0 + float(np.linalg.norm(problem.gravity))))
+
+    def energies(self, x, v):
+        """Kinetic and potential energy per object, (..., n) each."""
+        p = self._problem
+        return point_mass_energy(x, v, p.masses, p.rest_positions, p.gravity, p.stiffness, self._reference_height)
+
+    def _gravitational(self, x):
+        return -self._problem.masses * ((x - [0.0, 0.0, self._reference_height]) @ self._problem.gravity)
+
+    def _in_play(self, kinetic, potential, x):
+        gravitational = self._gravitational(x)
+        return (np.sum(kinetic + potential - gravitational, axis=-1)
+                + np.sum(np.abs(gravitational - self._start_gravitational), axis=-1))
+
+    def check_frame(self, x, v, time):
+        """Raise UnstableIntegrationError if the state is not finite or the energy rose too much."""
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(v))):
+            raise _instability(self._problem, "the state stopped being finite", time)
+        kinetic, potential = self.energies(x, v)
+        in_play = float(self._in_play(kinetic, potential, x))
+        gained = float(np.sum(kinetic + potential)) - self._start_energy
+        if not np.isfinite(gained) or gained > self._problem.energy_tolerance * max(in_play, self.floor) + self.floor:
+            raise _instability(self._problem, f"the energy rose by {gained:.3g} J although nothing feeds energy in",
+                               time)
+
+    def totals(self, frame_positions, frame_velocities):
+        """``(energy, kinetic, potential, drift, relative drift)`` of a run's frames."""
+        kinetic, potential = self.energies(frame_positions, frame_velocities)
+        in_play = self._in_play(kinetic, potential, frame_positions)
+        kinetic_total, potential_total = kinetic.sum(axis=-1), potential.sum(axis=-1)
+        energy = kinetic_total + potential_total
+        drift = float(energy[-1] - energy[0])
+        return energy, kinetic_total, potential_total, drift, drift / max(float(np.max(in_play)), self.floor)
+
+
+# -- ground contact -----------------------------------------------------------
+
+def _resolve_ground(integrator, start_x, start_v, ground, restitution, friction):
+    """Put the points that ended the step under the ground back on or above it, then apply friction."""
     x, v = integrator.x, integrator.v
     z, vz = x[:, 2], v[:, 2]
     touching = (z < ground) | ((z <= ground) & (vz < 0))
     if not np.any(touching):
         return
     x, v = x.copy(), v.copy()
-    h = integrator.h
     # An object already on the plane at the start of the step is in resting
     # contact: restitution would make it hop, and the friction would then
     # be (1 + e) mu m g instead of mu m g.
-    arrived = touching & (start_z > ground)
-    depth = np.maximum(ground - z, 0.0)
+    arrived = touching & (start_x[:, 2] > ground)
     new_z = np.full_like(z, ground)
     new_vz = np.maximum(vz, 0.0)
     if np.any(arrived):
-        # Treat the normal acceleration as constant over the step, find the
-        # speed and the time at which the plane was crossed, bounce there and
-        # fly on for the rest of the step: exact under gravity alone, where
-        # a plain mirror would gain about g h (1 + e) / (e v) of the energy.
-        az = (vz - start_vz) / h
-        crossing_sq = vz * vz + 2.0 * az * depth
-        exact = arrived & (crossing_sq >= 0.0) & (vz < 0)
-        crossing = -np.sqrt(np.where(exact, crossing_sq, 0.0))
-        safe_az = np.where(np.abs(az) > 0, az, 1.0)
-        below = np.where(np.abs(az) > 0, (vz - crossing) / safe_az,
-                         depth / np.where(vz < 0, -vz, 1.0))
-        below = np.clip(np.where(exact, below, 0.0), 0.0, h)
-        bounce_vz = -e * crossing + az * below
-        bounce_z = ground - e * crossing * below + 0.5 * az * below * below
-        mirror = arrived & ~exact
-        bounce_vz = np.where(mirror, e * np.maximum(-vz, 0.0), bounce_vz)
-        bounce_z = np.where(mirror, ground + e * depth, bounce_z)
-        # Too slow a bounce to leave the plane within the step: at rest.
-        flies = arrived & (bounce_z > ground)
-        new_z = np.where(flies, bounce_z, new_z)
-        new_vz = np.where(flies, bounce_vz, new_vz)
+        new_z, new_vz = _bounce(z, vz, start_v[:, 2], arrived, new_z, new_vz, ground, restitution, integrator.h)
     impulse = np.where(touching, new_vz - vz, 0.0)
     x[touching, 2] = new_z[touching]
     v[touching, 2] = new_vz[touching]
-    if mu > 0:
-        tangential = v[:, :2]
-        speed = np.sqrt(np.sum(tangential * tangential, axis=-1))
-        removed = np.minimum(speed, mu * impulse)
-        scale = np.where(speed > 0, 1.0 - removed / np.where(speed > 0, speed, 1.0), 1.0)
-        v[:, :2] = tangential * scale[:, None]
-        # Static friction: an object at rest on the plane that friction
-        # keeps at rest must not creep by the h^2 a the step moved it.
-        held = touching & ~arrived & (removed >= speed) & np.all(start_v[:, :2] == 0.0, axis=-1)
-        x[held, :2] = start_x[held, :2]
+    if friction > 0:
+        _apply_friction(x, v, start_x, start_v, touching & ~arrived, impulse, friction)
     integrator.set_state(x, v)
+
+
+def _bounce(z, vz, start_vz, arrived, resting_z, resting_vz, ground, restitution, h):
+    """Height and normal velocity at the end of the step, the ``arrived`` points having bounced."""
+    depth = np.maximum(ground - z, 0.0)
+    # Treat the normal acceleration as constant over the step, find the
+    # speed and the time at which the plane was crossed, bounce there and
+    # fly on for the rest of the step: exact under gravity alone, where
+    # a plain mirror would gain about g h (1 + e) / (e v) of the energy.
+    az = (vz - start_vz) / h
+    crossing_sq = vz * vz + 2.0 * az * depth
+    exact = arrived & (crossing_sq >= 0.0) & (vz < 0)
+    crossing = -np.sqrt(np.where(exact, crossing_sq, 0.0))
+    safe_az = np.where(np.abs(az) > 0, az, 1.0)
+    below = np.where(np.abs(az) > 0, (vz - crossing) / safe_az,
+                     depth / np.where(vz < 0, -vz, 1.0))
+    below = np.clip(np.where(exact, below, 0.0), 0.0, h)
+    bounce_vz = -restitution * crossing + az * below
+    bounce_z = ground - restitution * crossing * below + 0.5 * az * below * below
+    mirror = arrived & ~exact
+    bounce_vz = np.where(mirror, restitution * np.maximum(-vz, 0.0), bounce_vz)
+    bounce_z = np.where(mirror, ground + restitution * depth, bounce_z)
+    # Too slow a bounce to leave the plane within the step: at rest.
+    flies = arrived & (bounce_z > ground)
+    return np.where(flies, bounce_z, resting_z), np.where(flies, bounce_vz, resting_vz)
+
+
+def _apply_friction(x, v, start_x, start_v, resting, impulse, friction):
+    """Coulomb friction (Eq. B.115): take up to ``mu J`` off the tangential speed, in place."""
+    tangential = v[:, :2]
+    speed = np.sqrt(np.sum(tangential * tangential, axis=-1))
+    removed = np.minimum(speed, friction * impulse)
+    scale = np.where(speed > 0, 1.0 - removed / np.where(speed > 0, speed, 1.0), 1.0)
+    v[:, :2] = tangential * scale[:, None]
+    # Static friction: an object at rest on the plane that friction
+    # keeps at rest must not creep by the h^2 a the step moved it.
+    held = resting & (removed >= speed) & np.all(start_v[:, :2] == 0.0, axis=-1)
+    x[held, :2] = start_x[held, :2]
