@@ -43,8 +43,9 @@ import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
-from ..maths import quaternions
+from ..maths import quaternions, skew_matrix
 from .._arrays import as_float_array, cross3, describe
 from ..errors import DegenerateGeometryError, InvalidInputError
 
@@ -97,30 +98,77 @@ _OUTLIER_SIGMA = 3.0
 
 @dataclass(frozen=True)
 class CalibrationResult:
-    """A calibrated pinhole camera (pixel convention in the module docstring).
+    """A calibrated pinhole camera, as :func:`calibrate` returns it.
 
-    ``K`` (3, 3) intrinsics, ``R`` (3, 3) world-to-camera rotation (det +1),
-    ``t`` (3,) translation, so ``Xc = R X + t``.  ``camera_to_world`` (4, 4)
-    is the camera's pose in the vision camera frame (x right, y down, z
-    forward): its columns are the camera axes and centre in world
-    coordinates.  ``errors`` (n,) are the per-point reprojection distances
-    in pixels and ``rms`` their root mean square; ``dlt_rms`` is the RMS of
-    the linear solution before refinement.  ``width`` and ``height`` are the
-    image size in pixels the pixel coordinates refer to.
+    Pixels follow the module's convention (origin at the image's top-left
+    corner, ``u`` right, ``v`` down) and the camera frame is the vision one
+    (``x`` right, ``y`` down, ``z`` forward), so a world point ``X`` has
+    camera coordinates ``Xc = R X + t`` (Eq. B.172) and pixel
+    ``[u, v, 1] ~ K Xc`` (Eq. B.173).
 
-    Uncertainty: ``covariance`` is the first-order covariance
-    ``sigma^2 (J^T J)^-1`` of the parameters named in ``parameter_names``
-    (``fx, fy, cx, cy, [skew]`` in pixels, a small camera-frame rotation
-    ``rotation_x, _y, _z`` in radians with ``R <- exp([dtheta]_x) R``, and
-    ``tx, ty, tz``), from the Jacobian ``J`` of the reprojection residuals at
-    the solution; ``sigma`` is the per-coordinate pixel noise estimated from
-    the residuals (``|r|^2 / (2n - p)``).  ``center_covariance`` (3, 3) is
-    the camera centre's.  Undetermined parameters have infinite variance.
-    ``std`` maps each name to its standard deviation.  ``inliers`` (n,) marks
-    the points the camera was fitted to (all of them without RANSAC),
-    ``thickness`` is their third principal extent over their first, and
-    ``warnings`` holds messages about a poorly determined camera (empty when
-    it is well determined).
+    Attributes
+    ----------
+    K : (3, 3) numpy.ndarray
+        Intrinsics ``[[fx, skew, cx], [0, fy, cy], [0, 0, 1]]`` in pixels.
+    R : (3, 3) numpy.ndarray
+        World-to-camera rotation, ``det R = +1``.
+    t : (3,) numpy.ndarray
+        World-to-camera translation in world units.
+    camera_to_world : (4, 4) numpy.ndarray
+        The camera's pose in the vision frame: its columns are the camera
+        axes and centre in world coordinates.
+    errors : (n,) numpy.ndarray
+        Reprojection distance of every input point in pixels (``inf`` for
+        points behind the camera).
+    rms : float
+        Root mean square of ``errors`` over the inliers.
+    dlt_rms : float
+        The same for the linear (DLT) camera before refinement.
+    refined : bool
+        Whether Levenberg-Marquardt refined the linear camera.
+    iterations : int
+        Levenberg-Marquardt iterations spent (0 without refinement).
+    width, height : float
+        Image size in pixels the pixel coordinates refer to.
+    covariance : (p, p) numpy.ndarray
+        First-order covariance ``sigma^2 (J^T J)^-1`` of the parameters
+        named in ``parameter_names``, from the Jacobian ``J`` of the
+        reprojection residuals at the solution; undetermined parameters
+        have infinite variance.
+    parameter_names : tuple of str
+        ``fx, fy, cx, cy, [skew]`` (pixels), ``rotation_x, _y, _z`` (a small
+        camera-frame rotation in radians, ``R <- exp([dtheta]_x) R``) and
+        ``tx, ty, tz`` (world units).
+    sigma : float
+        Per-coordinate pixel noise estimated from the residuals,
+        ``sqrt(|r|^2 / (2n - p))``.
+    center_covariance : (3, 3) numpy.ndarray
+        Covariance of the camera centre's world coordinates.
+    inliers : (n,) numpy.ndarray of bool
+        The points the camera was fitted to (all of them without RANSAC).
+    thickness : float
+        Third principal extent of the inliers over their first (0 for
+        coplanar points).
+    warnings : tuple of str
+        Messages about a poorly determined camera; empty when it is well
+        determined.
+
+    See Also
+    --------
+    calibrate, project, blender_camera_parameters
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import camera
+    >>> points = np.random.default_rng(0).uniform(-1.0, 1.0, size=(12, 3))
+    >>> k = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    >>> seen = (points + [0.0, 0.0, 6.0]) @ k.T
+    >>> result = camera.calibrate(points, seen[:, :2] / seen[:, 2:], 640, 480)
+    >>> (np.round(result.camera_center, 6) + 0.0).tolist()
+    [0.0, 0.0, -6.0]
+    >>> result.parameter_names[:4], result.inlier_count, result.warnings
+    (('fx', 'fy', 'cx', 'cy'), 12, ())
     """
 
     K: np.ndarray
@@ -135,61 +183,67 @@ class CalibrationResult:
     width: float
     height: float
     covariance: np.ndarray
-    parameter_names: tuple
+    parameter_names: tuple[str, ...]
     sigma: float
     center_covariance: np.ndarray
     inliers: np.ndarray
     thickness: float
-    warnings: tuple = ()
+    warnings: tuple[str, ...] = ()
 
     @property
-    def std(self):
+    def std(self) -> dict[str, float]:
         """Standard deviation of each parameter, by name (see ``parameter_names``)."""
         return {name: float(np.sqrt(self.covariance[i, i])) for i, name in enumerate(self.parameter_names)}
 
     @property
-    def rotation_std(self):
-        """Standard deviations (radians) of the small camera-frame rotations about x, y, z."""
+    def rotation_std(self) -> np.ndarray:
+        """Standard deviations (3,) in radians of the small camera-frame rotations about x, y, z."""
         c = self.parameter_names.index("rotation_x")
         return np.sqrt(np.diag(self.covariance)[c:c + 3])
 
     @property
-    def center_std(self):
-        """Standard deviations of the camera centre's world coordinates."""
+    def center_std(self) -> np.ndarray:
+        """Standard deviations (3,) of the camera centre's world coordinates."""
         return np.sqrt(np.diag(self.center_covariance))
 
     @property
-    def inlier_count(self):
+    def inlier_count(self) -> int:
+        """Number of points the camera was fitted to."""
         return int(np.count_nonzero(self.inliers))
 
     @property
-    def fx(self):
+    def fx(self) -> float:
+        """Horizontal focal length in pixels, ``K[0, 0]``."""
         return float(self.K[0, 0])
 
     @property
-    def fy(self):
+    def fy(self) -> float:
+        """Vertical focal length in pixels, ``K[1, 1]``."""
         return float(self.K[1, 1])
 
     @property
-    def cx(self):
+    def cx(self) -> float:
+        """Principal point's ``u`` in pixels, ``K[0, 2]``."""
         return float(self.K[0, 2])
 
     @property
-    def cy(self):
+    def cy(self) -> float:
+        """Principal point's ``v`` in pixels, ``K[1, 2]``."""
         return float(self.K[1, 2])
 
     @property
-    def skew(self):
+    def skew(self) -> float:
+        """Skew in pixels, ``K[0, 1]`` (0 unless calibrated with ``skew=True``)."""
         return float(self.K[0, 1])
 
     @property
-    def camera_center(self):
-        """Camera centre in world coordinates, ``-R^T t``."""
+    def camera_center(self) -> np.ndarray:
+        """Camera centre (3,) in world coordinates, ``-R^T t``."""
         return self.camera_to_world[:3, 3].copy()
 
     @property
-    def projection_matrix(self):
-        """The 3x4 matrix ``K [R | t]`` (scaled so its (2, 3) block is R's third row)."""
+    def projection_matrix(self) -> np.ndarray:
+        """The (3, 4) matrix ``K [R | t]`` (scaled so its (2, 3) block is R's third row)."""
         return self.K @ np.hstack((self.R, self.t[:, None]))
 
 
@@ -197,14 +251,8 @@ class CalibrationResult:
 # Nearest rotation by the quaternion eigenvector method (B.184-B.188)
 
 
-def _skew(v):
-    """Cross-product matrix with ``_skew(a) @ b == a x b`` (B.187 as corrected in ERRATA)."""
-    x, y, z = v
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-
-
-def nearest_rotation_quaternion(m):
-    """Rotation closest to a 3x3 ``m`` in the Frobenius norm, by B.184-B.188.
+def nearest_rotation_quaternion(m: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation closest to a 3x3 matrix in the Frobenius norm (B.184-B.188).
 
     Eq. B.184 asks for ``min ||m - R||``; with ``C = I`` and ``D = m``
     (columns ``C_i``, ``D_i``, Eq. B.186) this is ``min sum |R C_i - D_i|^2``
@@ -217,11 +265,45 @@ def nearest_rotation_quaternion(m):
 
     and ``|B_i q| = |R C_i - D_i|`` exactly.  The book prints the lower
     right block as ``[D_i - C_i]_x``, which is not the quaternion product
-    (see the module's errata note); the sum, derived above, is used here.
-    The minimiser of ``q^T B q`` with ``B = sum B_i^T B_i`` is the
-    eigenvector of the smallest eigenvalue, and ``R`` follows from it by the
+    (see ERRATA); the sum, derived above, is used here.  The minimiser of
+    ``q^T B q`` with ``B = sum B_i^T B_i`` is the eigenvector of the
+    smallest eigenvalue, and ``R`` follows from it by the
     quaternion-to-matrix formula Eq. B.59 (B.188 is garbled, per ERRATA).
-    Returns ``(R, q)`` with ``q`` in (w, x, y, z) order and ``w >= 0``.
+
+    Parameters
+    ----------
+    m : (3, 3) array_like
+        A single matrix, e.g. a rotation estimate spoiled by noise; NaN or
+        inf raise InvalidInputError.
+
+    Returns
+    -------
+    R : (3, 3) numpy.ndarray
+        The nearest rotation (``det R = +1``).
+    q : (4,) numpy.ndarray
+        Its unit quaternion in (w, x, y, z) order with ``w >= 0``.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``m`` is not a single finite 3x3 matrix.
+
+    See Also
+    --------
+    animtools.maths.nearest_rotation
+
+    Examples
+    --------
+    A quarter turn about z, scaled by 2 and slightly sheared:
+
+    >>> import numpy as np
+    >>> from animtools import camera
+    >>> m = [[0.0, -2.0, 0.0], [2.0, 0.1, 0.0], [0.0, 0.0, 2.0]]
+    >>> rotation, q = camera.nearest_rotation_quaternion(m)
+    >>> (np.round(rotation, 3) + 0.0).tolist()
+    [[0.025, -1.0, 0.0], [1.0, 0.025, 0.0], [0.0, 0.0, 1.0]]
+    >>> (np.round(q, 4) + 0.0).tolist()
+    [0.7159, 0.0, 0.0, 0.6982]
     """
     m = as_float_array(m, "m", trailing=(3, 3))
     if m.shape != (3, 3):
@@ -233,7 +315,8 @@ def nearest_rotation_quaternion(m):
         block = np.zeros((4, 4))
         block[0, 1:] = c - d
         block[1:, 0] = d - c
-        block[1:, 1:] = _skew(c + d)
+        # skew_matrix(a) @ b == a x b: B.187's matrix as corrected in ERRATA.
+        block[1:, 1:] = skew_matrix(c + d)
         b += block.T @ block
     _, vectors = np.linalg.eigh(b)
     q = vectors[:, 0]
@@ -458,13 +541,44 @@ def _project(points, k, rotation, t):
     return np.stack((k[0, 0] * a + k[0, 1] * b + k[0, 2], k[1, 1] * b + k[1, 2]), axis=1), xc
 
 
-def project(points_3d, result):
-    """Pixels ``(u, v)`` (n, 2) of world points (n, 3) through a calibrated camera (Eq. B.173).
+def project(points_3d: npt.ArrayLike, result: CalibrationResult) -> np.ndarray:
+    """Pixels of world points seen through a calibrated camera (Eq. B.173).
 
-    Pixel convention: origin at the image's top-left corner, ``u`` right,
-    ``v`` down, top-left pixel centre at (0.5, 0.5).  Points behind the camera
-    (``Zc <= 0``) raise :class:`DegenerateGeometryError`, since their
-    projection would be mirrored.
+    ``Xc = R X + t`` and ``[u, v, 1] ~ K Xc``, in the module's pixel
+    convention: origin at the image's top-left corner, ``u`` right, ``v``
+    down, top-left pixel centre at (0.5, 0.5).
+
+    Parameters
+    ----------
+    points_3d : (..., 3) array_like
+        World positions; NaN or inf raise InvalidInputError.
+    result : CalibrationResult
+        The camera, from :func:`calibrate`.
+
+    Returns
+    -------
+    (..., 2) numpy.ndarray
+        Pixel coordinates ``(u, v)`` of each point.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``points_3d`` does not end in 3 or holds NaN or inf.
+    DegenerateGeometryError
+        If a point lies on or behind the camera plane (``Zc <= 0``), where
+        its projection would be mirrored.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import camera
+    >>> points = np.random.default_rng(0).uniform(-1.0, 1.0, size=(12, 3))
+    >>> k = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    >>> seen = (points + [0.0, 0.0, 6.0]) @ k.T
+    >>> result = camera.calibrate(points, seen[:, :2] / seen[:, 2:], 640, 480)
+    >>> pixels = camera.project([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], result)
+    >>> (np.round(pixels, 6) + 0.0).tolist()
+    [[320.0, 240.0], [453.333333, 240.0]]
     """
     points = as_float_array(points_3d, "points_3d", trailing=(3,))
     flat = points.reshape(-1, 3)
@@ -520,7 +634,11 @@ def _rotation_step(dtheta):
     angle = float(np.sqrt(dtheta @ dtheta))
     if angle == 0.0:
         return np.eye(3)
-    k = _skew(dtheta / angle)
+    if not np.isfinite(angle):
+        # A non-finite trial step: skew_matrix refuses NaN, and Rodrigues'
+        # formula would give all NaN, which fails the trial's depth test.
+        return np.full((3, 3), np.nan)
+    k = skew_matrix(dtheta / angle)
     return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
 
 
@@ -628,10 +746,12 @@ def _center_covariance(covariance, rotation, t, skew):
     With ``R <- exp([dtheta]_x) R``, ``C`` moves by ``-R^T [t]_x dtheta - R^T dt``.
     """
     c = 5 if skew else 4
-    jac = np.hstack((-rotation.T @ _skew(t), -rotation.T))
     block = covariance[c:c + 6, c:c + 6]
-    if not np.all(np.isfinite(block)):
+    # A translation that overflowed to inf (scenes near 1e308 units) leaves
+    # the centre unbounded; skew_matrix would refuse it.
+    if not (np.all(np.isfinite(block)) and np.all(np.isfinite(t))):
         return np.full((3, 3), np.inf)
+    jac = np.hstack((-rotation.T @ skew_matrix(t), -rotation.T))
     return jac @ block @ jac.T
 
 
@@ -799,15 +919,84 @@ def _fit_or_explain(points, image, skew, refine, height):
         "to its point (gross outliers: use RANSAC)")
 
 
-def calibrate(points_3d, pixels, width, height, refine=True, skew=False, *, ransac_threshold=None,
-              ransac_iterations=2000, seed=0, warn_focal_rsd=WARN_FOCAL_RSD, max_focal_rsd=MAX_FOCAL_RSD):
-    """Calibrate a pinhole camera from 3-D points and their pixels (B.11).
+def _solver_unit(world):
+    """Power of two near the largest coordinate: the unit the camera is solved in.
 
-    ``points_3d`` (n, 3) are world positions and ``pixels`` (n, 2) where they
-    appear, ``(u, v)`` with the origin at the top-left corner of a
-    ``width`` x ``height`` image, ``u`` right and ``v`` down (the top-left
-    pixel's centre is (0.5, 0.5)).  ``6 <= n <= MAX_POINTS`` and the points
-    must not be coplanar.
+    Dividing by a power of two is exact, and coordinates near 1 keep depths
+    and their squares in the Jacobian far from overflow whatever the scene's
+    units; ``Xc = R X + t`` then holds with ``t`` in the same unit.
+    """
+    return 2.0 ** np.round(np.log2(np.max(np.abs(world))))
+
+
+def _ransac_inliers(points, image, width, height, ransac_threshold, ransac_iterations, seed):
+    """Inlier mask of the RANSAC camera, refused when too few or degenerate points fit it."""
+    rng = np.random.default_rng(seed)
+    mask = _ransac(points, image, float(ransac_threshold), int(ransac_iterations), 0.999, rng)
+    if np.count_nonzero(mask) < MIN_POINTS:
+        raise DegenerateGeometryError(
+            f"RANSAC found no camera that fits {MIN_POINTS} or more of the {points.shape[0]} points within "
+            f"{ransac_threshold:g} px; raise the threshold or check the correspondences")
+    _check_correspondences(points[mask], image[mask], width, height)
+    return mask
+
+
+def _settle_inliers(points, image, mask, camera, ransac_threshold, refine, skew):
+    """Re-select the inliers with the fitted camera and refit until they no longer change.
+
+    The inliers of the refined camera may differ from those of the minimal
+    set that found it; a few rounds at most make them agree.  ``camera`` is
+    ``(K, R, t)``; returns the final mask, camera and the refinement
+    iterations spent.
+    """
+    k, rotation, t = camera
+    iterations = 0
+    for _ in range(10):
+        predicted, xc = _project(points, k, rotation, t)
+        error = np.linalg.norm(predicted - image, axis=1)
+        new_mask = (xc[:, 2] > 0) & (error < ransac_threshold)
+        if np.array_equal(new_mask, mask) or np.count_nonzero(new_mask) < MIN_POINTS:
+            break
+        mask = new_mask
+        if refine:
+            k, rotation, t, more = _levenberg_marquardt(points[mask], image[mask], k, rotation, t, skew)
+            iterations += more
+    return mask, (k, rotation, t), iterations
+
+
+def _translation_in_world_units(covariance, unit):
+    """``covariance`` (modified in place) with the translation's rows and columns in world units."""
+    translation = slice(covariance.shape[0] - 3, None)
+    covariance[translation, :] *= unit
+    covariance[:, translation] *= unit
+    return covariance
+
+
+def _judge_conditioning(result, rsd, warn_focal_rsd, max_focal_rsd, ransac_threshold):
+    """``result``, refused beyond ``max_focal_rsd`` and given a warning beyond ``warn_focal_rsd``.
+
+    ``rsd`` is the focal length's relative standard deviation at the pixel
+    noise's 95 % upper bound (:func:`_focal_rsd`, :func:`_noise_bound_factor`).
+    """
+    if not rsd <= max_focal_rsd:
+        raise DegenerateGeometryError(
+            f"the points do not determine the camera: {_describe_uncertainty(result)}; the focal length "
+            f"may be {100 * rsd:.2g} % off (1 sigma at the noise's 95 % bound), beyond the "
+            f"{100 * max_focal_rsd:g} % the calibration accepts; {_geometry_hint(result.thickness)}"
+            f"{_outlier_hint(result.sigma, ransac_threshold)}")
+    if not rsd <= warn_focal_rsd:
+        message = (f"the camera is poorly determined: {_describe_uncertainty(result)}; the focal length "
+                   f"may be {100 * rsd:.2g} % off (1 sigma at the noise's 95 % bound); "
+                   f"{_geometry_hint(result.thickness)}")
+        result = dataclasses.replace(result, warnings=(message,))
+    return result
+
+
+def calibrate(points_3d: npt.ArrayLike, pixels: npt.ArrayLike, width: float, height: float,
+              refine: bool = True, skew: bool = False, *, ransac_threshold: float | None = None,
+              ransac_iterations: int = 2000, seed: int | None = 0, warn_focal_rsd: float = WARN_FOCAL_RSD,
+              max_focal_rsd: float = MAX_FOCAL_RSD) -> CalibrationResult:
+    """Calibrate a pinhole camera from 3-D points and their pixels (B.11).
 
     The linear solution is the Hartley-normalised DLT (Eqs. B.174-B.180),
     decomposed by RQ into ``K`` and ``R`` with ``fx, fy > 0`` and
@@ -818,88 +1007,135 @@ def calibrate(points_3d, pixels, width, height, refine=True, skew=False, *, rans
     over ``(fx, fy, cx, cy, [skew], R, t)``, accepting only steps that lower
     it, so ``rms <= dlt_rms``.
 
+    Parameters
+    ----------
+    points_3d : (n, 3) array_like
+        World positions, ``6 <= n <= MAX_POINTS``, distinct and not
+        coplanar; NaN or inf raise InvalidInputError.
+    pixels : (n, 2) array_like
+        Where each point appears, ``(u, v)`` with the origin at the image's
+        top-left corner, ``u`` right and ``v`` down (the top-left pixel's
+        centre is (0.5, 0.5)).
+    width, height : float
+        Image size in pixels.
+    refine : bool, optional
+        Refine the linear camera by Levenberg-Marquardt (default True).
+    skew : bool, optional
+        Model a skew ``K[0, 1]`` (default False: a Blender camera has none).
+    ransac_threshold : float or None, optional
+        Reprojection distance in pixels within which a point counts as an
+        inlier; None (the default) fits every point.
+    ransac_iterations : int, optional
+        Most RANSAC draws of minimal sets, from 1 to 1,000,000.
+    seed : int or None, optional
+        Seed of ``numpy.random.default_rng`` for RANSAC, so a result is
+        reproducible.
+    warn_focal_rsd : float, optional
+        Focal length relative standard deviation beyond which the result
+        carries a warning (:data:`WARN_FOCAL_RSD`; inf disables it).
+    max_focal_rsd : float, optional
+        The same beyond which the camera is refused (:data:`MAX_FOCAL_RSD`).
+
+    Returns
+    -------
+    CalibrationResult
+        The camera with its reprojection errors, covariance and warnings.
+
+    Raises
+    ------
+    DegenerateGeometryError
+        For fewer than 6 points, repeated, colinear or coplanar points,
+        colinear pixels, a camera the data leave undetermined (including a
+        focal length too uncertain), a fit that puts points behind the
+        camera, or a RANSAC run that finds fewer than 6 inliers.
+    InvalidInputError
+        For bad shapes, non-finite values, more than ``MAX_POINTS`` points,
+        pixels far outside the image, bad options or a pixel count that does
+        not match the points.
+
+    See Also
+    --------
+    project, blender_camera_parameters, CalibrationResult
+
+    Notes
+    -----
     Conditioning: the result carries the covariance ``sigma^2 (J^T J)^-1``
-    of its parameters (see :class:`CalibrationResult`).  When the focal
-    length's relative standard deviation ``std(f) / f`` (the larger of
-    ``fx`` and ``fy``, with the pixel noise taken at the 95 % upper
-    confidence bound of its estimate, which matters for few points) exceeds
-    ``max_focal_rsd`` the camera is refused,
-    since the data then admit focal lengths far from the one returned (the
-    case of near-coplanar points); above ``warn_focal_rsd`` it is returned
-    with a warning in ``result.warnings`` that states the uncertainties.
+    of its parameters (see :class:`CalibrationResult`).  The focal length's
+    relative standard deviation ``std(f) / f`` (the larger of ``fx`` and
+    ``fy``, principal point errors over the focal length included, with the
+    pixel noise at the 95 % upper confidence bound of its estimate, which
+    matters for few points) decides: beyond ``max_focal_rsd`` the camera is
+    refused, since the data then admit focal lengths far from the one
+    returned (the case of near-coplanar points); beyond ``warn_focal_rsd``
+    it is returned with a warning in ``result.warnings`` that states the
+    uncertainties.
 
-    Robust mode: with ``ransac_threshold`` (pixels) the camera is first
-    found by RANSAC over minimal sets of 6 points (at most
-    ``ransac_iterations`` draws from ``numpy.random.default_rng(seed)``, so
-    a result is reproducible), then fitted to its inliers, refined, and the
-    inliers re-selected with the refined camera until they no longer
-    change.  ``result.inliers`` marks them; ``rms``, ``dlt_rms`` and the
-    covariance refer to the inliers, ``errors`` to every point (``inf`` for
-    points behind the camera).
+    Robust mode: with ``ransac_threshold`` the camera is first found by
+    RANSAC over minimal sets of 6 points, then fitted to its inliers,
+    refined, and the inliers re-selected with the refined camera until they
+    no longer change.  ``result.inliers`` marks them; ``rms``, ``dlt_rms``
+    and the covariance refer to the inliers, ``errors`` to every point
+    (``inf`` for points behind the camera).
 
-    Raises :class:`DegenerateGeometryError` for fewer than 6 points,
-    repeated, colinear or coplanar points, colinear pixels, a camera the
-    data leave undetermined (including a focal length too uncertain), a fit
-    that puts points behind the camera, or a RANSAC run that finds fewer
-    than 6 inliers; :class:`InvalidInputError` for bad shapes, non-finite
-    values, more than ``MAX_POINTS`` points, bad options or a pixel count
-    that does not match the points.
+    Examples
+    --------
+    Twelve points seen by a camera with an 800 px focal length, looking down
+    +z from 6 units away:
+
+    >>> import numpy as np
+    >>> from animtools import camera
+    >>> points = np.random.default_rng(0).uniform(-1.0, 1.0, size=(12, 3))
+    >>> k = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    >>> seen = (points + [0.0, 0.0, 6.0]) @ k.T
+    >>> pixels = seen[:, :2] / seen[:, 2:]
+    >>> result = camera.calibrate(points, pixels, 640, 480)
+    >>> [round(v, 6) for v in (result.fx, result.fy, result.cx, result.cy)]
+    [800.0, 800.0, 320.0, 240.0]
+    >>> (np.round(result.t, 6) + 0.0).tolist()
+    [0.0, 0.0, 6.0]
+
+    Two mismatched pixels: RANSAC sets them aside.
+
+    >>> wrong = pixels.copy()
+    >>> wrong[:2] += [[40.0, -25.0], [-30.0, 50.0]]
+    >>> robust = camera.calibrate(points, wrong, 640, 480, ransac_threshold=2.0)
+    >>> robust.inlier_count, round(robust.fx, 6)
+    (10, 800.0)
+
+    Half-pixel noise on so few points leaves the focal length uncertain to
+    about 1 %, and the result says so:
+
+    >>> noisy = pixels + np.random.default_rng(1).normal(scale=0.5, size=pixels.shape)
+    >>> rough = camera.calibrate(points, noisy, 640, 480)
+    >>> round(rough.fx), round(rough.std["fx"])
+    (785, 7)
+    >>> rough.warnings[0].split(":")[0]
+    'the camera is poorly determined'
     """
     width, height = _check_size(width, height)
     _check_options(ransac_threshold, ransac_iterations, warn_focal_rsd, max_focal_rsd)
     world, image = _check_correspondences(points_3d, pixels, width, height)
-    # The camera is solved for the world scaled by a power of two (exact) to
-    # coordinates near 1, so depths and their squares in the Jacobian stay
-    # far from overflow whatever the scene's units; Xc = R X + t scales t.
-    unit = 2.0 ** np.round(np.log2(np.max(np.abs(world))))
+    unit = _solver_unit(world)
     points = world / unit
-    n = points.shape[0]
-    mask = np.ones(n, dtype=bool)
-    if ransac_threshold is not None:
-        rng = np.random.default_rng(seed)
-        mask = _ransac(points, image, float(ransac_threshold), int(ransac_iterations), 0.999, rng)
-        if np.count_nonzero(mask) < MIN_POINTS:
-            raise DegenerateGeometryError(
-                f"RANSAC found no camera that fits {MIN_POINTS} or more of the {n} points within "
-                f"{ransac_threshold:g} px; raise the threshold or check the correspondences")
-        _check_correspondences(points[mask], image[mask], width, height)
+    if ransac_threshold is None:
+        mask = np.ones(points.shape[0], dtype=bool)
+    else:
+        mask = _ransac_inliers(points, image, width, height, ransac_threshold, ransac_iterations, seed)
     k, rotation, t, iterations, dlt_rms = _fit_or_explain(points[mask], image[mask], skew, refine, height)
     if ransac_threshold is not None:
-        # Inliers of the refined camera may differ from those of the minimal
-        # set that found it; refit until they agree (a few rounds at most).
-        for _ in range(10):
-            predicted, xc = _project(points, k, rotation, t)
-            error = np.linalg.norm(predicted - image, axis=1)
-            new_mask = (xc[:, 2] > 0) & (error < ransac_threshold)
-            if np.array_equal(new_mask, mask) or np.count_nonzero(new_mask) < MIN_POINTS:
-                break
-            mask = new_mask
-            if refine:
-                k, rotation, t, more = _levenberg_marquardt(points[mask], image[mask], k, rotation, t, skew)
-                iterations += more
+        mask, (k, rotation, t), more = _settle_inliers(points, image, mask, (k, rotation, t), ransac_threshold,
+                                                       refine, skew)
+        iterations += more
     inlier_points, inlier_image = points[mask], image[mask]
     covariance, sigma = _covariance(inlier_points, inlier_image, k, rotation, t, skew)
     thickness = _thickness(inlier_points)
     t = t * unit
-    translation = slice(covariance.shape[0] - 3, None)
     with np.errstate(over="ignore"):  # variances beyond 1e308 (scenes in 1e150 units) become inf
-        covariance[translation, :] *= unit
-        covariance[:, translation] *= unit
+        covariance = _translation_in_world_units(covariance, unit)
         result = _result(k, rotation, t, world, image, mask, covariance, sigma, thickness, dlt_rms, refine,
                          iterations, width, height, skew, ())
     rsd = _focal_rsd(covariance, k) * _noise_bound_factor(2 * inlier_points.shape[0] - covariance.shape[0])
-    if not rsd <= max_focal_rsd:
-        raise DegenerateGeometryError(
-            f"the points do not determine the camera: {_describe_uncertainty(result)}; the focal length "
-            f"may be {100 * rsd:.2g} % off (1 sigma at the noise's 95 % bound), beyond the "
-            f"{100 * max_focal_rsd:g} % the calibration accepts; {_geometry_hint(thickness)}"
-            f"{_outlier_hint(sigma, ransac_threshold)}")
-    if not rsd <= warn_focal_rsd:
-        message = (f"the camera is poorly determined: {_describe_uncertainty(result)}; the focal length "
-                   f"may be {100 * rsd:.2g} % off (1 sigma at the noise's 95 % bound); "
-                   f"{_geometry_hint(thickness)}")
-        result = dataclasses.replace(result, warnings=(message,))
-    return result
+    return _judge_conditioning(result, rsd, warn_focal_rsd, max_focal_rsd, ransac_threshold)
 
 
 def _result(k, rotation, t, points, image, mask, covariance, sigma, thickness, dlt_rms, refine, iterations,
@@ -937,18 +1173,41 @@ def _describe_uncertainty(result):
 _VISION_TO_BLENDER = np.diag([1.0, -1.0, -1.0, 1.0])
 
 
-def blender_camera_parameters(result, width=None, height=None, sensor_width=36.0, skew_tolerance=1e-6):
+def blender_camera_parameters(result: CalibrationResult, width: float | None = None, height: float | None = None,
+                              sensor_width: float = 36.0, skew_tolerance: float = 1e-6) -> dict:
     """Blender camera and render settings that reproduce a calibrated camera.
 
-    Returns a dict of plain Python numbers:
+    Parameters
+    ----------
+    result : CalibrationResult
+        The camera, from :func:`calibrate`.
+    width, height : float or None, optional
+        Image size in pixels; default the result's.
+    sensor_width : float, optional
+        Sensor width in millimetres (Blender's default 36).
+    skew_tolerance : float, optional
+        Largest skew, as a fraction of ``fx``, taken as none.
 
-    ``lens`` (mm), ``sensor_fit`` ('HORIZONTAL' or 'VERTICAL'),
-    ``sensor_width``, ``sensor_height`` (mm), ``shift_x``, ``shift_y``,
-    ``pixel_aspect_x``, ``pixel_aspect_y``, ``resolution_x``,
-    ``resolution_y`` (ints, the image size), and ``matrix_world`` (4x4 tuple
-    of tuples, camera-to-world in Blender's camera convention: local -Z is
-    the viewing direction, +Y up, +X right).
+    Returns
+    -------
+    dict
+        Plain Python numbers: ``lens`` (mm), ``sensor_fit`` ('HORIZONTAL'
+        or 'VERTICAL'), ``sensor_width``, ``sensor_height`` (mm),
+        ``shift_x``, ``shift_y``, ``pixel_aspect_x``, ``pixel_aspect_y``,
+        ``resolution_x``, ``resolution_y`` (ints, the image size), and
+        ``matrix_world`` (4x4 tuple of tuples, camera-to-world in Blender's
+        camera convention: local -Z is the viewing direction, +Y up, +X
+        right).
 
+    Raises
+    ------
+    InvalidInputError
+        If the size or ``sensor_width`` is not a positive finite number, or
+        the camera's skew exceeds ``skew_tolerance * fx`` (Blender cameras
+        have no skew).
+
+    Notes
+    -----
     Blender's perspective camera (``BKE_camera_params_compute_viewplane``)
     maps a camera-space direction ``(X, Y, -Z)`` to pixels with one focal
     length ``F = lens / sensor_size * viewfac`` in "viewplane units", where
@@ -969,10 +1228,29 @@ def blender_camera_parameters(result, width=None, height=None, sensor_width=36.0
     ``sensor_width * ycor * height / width``, which makes ``lens`` the same
     under an explicit horizontal or vertical fit (not under 'AUTO' for a
     portrait image, where Blender applies ``sensor_width`` to the height).
-    ``width``/``height`` default to the result's.
 
-    Blender cameras have no skew: a result whose skew exceeds
-    ``skew_tolerance * fx`` raises :class:`InvalidInputError`.
+    Examples
+    --------
+    An 800 px focal length across a 640 px wide image is a 45 mm lens on a
+    36 mm sensor:
+
+    >>> import numpy as np
+    >>> from animtools import camera
+    >>> points = np.random.default_rng(0).uniform(-1.0, 1.0, size=(12, 3))
+    >>> k = np.array([[800.0, 0.0, 320.0], [0.0, 800.0, 240.0], [0.0, 0.0, 1.0]])
+    >>> seen = (points + [0.0, 0.0, 6.0]) @ k.T
+    >>> result = camera.calibrate(points, seen[:, :2] / seen[:, 2:], 640, 480)
+    >>> settings = camera.blender_camera_parameters(result)
+    >>> round(settings["lens"], 6), settings["sensor_fit"], round(settings["shift_x"], 6) + 0.0
+    (45.0, 'HORIZONTAL', 0.0)
+    >>> settings["resolution_x"], settings["resolution_y"]
+    (640, 480)
+
+    The camera sits at z = -6 looking along +z, which is Blender's -Z axis
+    turned half round about x:
+
+    >>> (np.round(settings["matrix_world"], 6) + 0.0).tolist()
+    [[1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, -1.0, -6.0], [0.0, 0.0, 0.0, 1.0]]
     """
     width = result.width if width is None else width
     height = result.height if height is None else height

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import as_float_array, describe
 from ..errors import InvalidInputError
@@ -51,73 +52,109 @@ __all__ = [
 
 @dataclass(frozen=True)
 class VideoStandard:
-    """One film or video format.
+    """One film or video format of Table B.6.
 
-    ``rate`` is the frame rate as an exact fraction ``(numerator,
-    denominator)``, e.g. ``(30000, 1001)`` for NTSC's 29.97 fps.  For an
-    interlaced format each frame holds two fields (odd then even scan lines,
-    B.10), so the field rate is twice the frame rate; ``field_order`` says
-    which field comes first in time ('UPPER' or 'LOWER', None when
-    progressive).  ``total_lines`` counts all scan-line times per frame
-    including blanking, ``width`` x ``height`` is the digital raster (active
-    picture), ``pixel_aspect`` ``(x, y)`` the shape of one pixel (width over
-    height) and ``display_aspect`` ``(w, h)`` the picture's shape on screen.
+    For an interlaced format each frame holds two fields (odd then even
+    scan lines, B.10), so the field rate is twice the frame rate.
+
+    Attributes
+    ----------
+    name : str
+        Key in :data:`STANDARDS`, e.g. 'NTSC'.
+    description : str
+        What the format is, in words.
+    width, height : int
+        The digital raster (active picture) in pixels.
+    pixel_aspect : tuple of int
+        ``(x, y)``: the shape of one pixel, width over height.
+    rate : tuple of int
+        Frame rate as an exact fraction ``(numerator, denominator)``, e.g.
+        ``(30000, 1001)`` for NTSC's 29.97 fps.
+    interlaced : bool
+        Whether each frame is two fields.
+    field_order : str or None
+        Which field comes first in time, 'UPPER' or 'LOWER'; None when
+        progressive.
+    total_lines : int or None
+        All scan-line times per frame including blanking (525 for NTSC),
+        where the format defines them.
+    display_aspect : tuple of int
+        ``(w, h)``: the picture's shape on screen.
+
+    Examples
+    --------
+    >>> from animtools import camera
+    >>> ntsc = camera.standard("NTSC")
+    >>> ntsc.rate, round(ntsc.fps, 6), round(ntsc.field_rate, 6)
+    ((30000, 1001), 29.97003, 59.94006)
+    >>> ntsc.width, ntsc.height, ntsc.display_aspect, ntsc.field_order
+    (720, 486, (4, 3), 'LOWER')
+    >>> ntsc.blender_fps, round(ntsc.blender_fps_base, 6), ntsc.drop_frame
+    (30, 1.001, True)
     """
 
     name: str
     description: str
     width: int
     height: int
-    pixel_aspect: tuple
-    rate: tuple
+    pixel_aspect: tuple[int, int]
+    rate: tuple[int, int]
     interlaced: bool
-    field_order: object
-    total_lines: object
-    display_aspect: tuple
+    field_order: str | None
+    total_lines: int | None
+    display_aspect: tuple[int, int]
 
     @property
-    def fps(self):
+    def fps(self) -> float:
         """Frames per second as a float (29.97002997... for NTSC)."""
         return self.rate[0] / self.rate[1]
 
     @property
-    def rate_fraction(self):
+    def rate_fraction(self) -> Fraction:
+        """The frame rate as an exact :class:`fractions.Fraction`."""
         return Fraction(*self.rate)
 
     @property
-    def field_rate(self):
+    def field_rate(self) -> float:
         """Fields per second (Table B.6): twice the frame rate when interlaced."""
         return self.fps * (2 if self.interlaced else 1)
 
     @property
-    def blender_fps(self):
+    def blender_fps(self) -> int:
         """Blender's integer ``render.fps``: the rate rounded to an integer (30 for 29.97)."""
         return _nominal_fps(self.rate)
 
     @property
-    def blender_fps_base(self):
+    def blender_fps_base(self) -> float:
         """Blender's ``render.fps_base`` with ``blender_fps / blender_fps_base`` = the rate (1.001 for 29.97)."""
         return self.blender_fps * self.rate[1] / self.rate[0]
 
     @property
-    def pixel_aspect_ratio(self):
+    def pixel_aspect_ratio(self) -> float:
+        """One pixel's width over its height (10/11 for NTSC)."""
         return self.pixel_aspect[0] / self.pixel_aspect[1]
 
     @property
-    def blender_pixel_aspect(self):
+    def blender_pixel_aspect(self) -> tuple[float, float]:
         """``(pixel_aspect_x, pixel_aspect_y)`` scaled so the smaller is 1, as Blender requires."""
         x, y = self.pixel_aspect
         smaller = min(x, y)
         return (x / smaller, y / smaller)
 
     @property
-    def drop_frame(self):
+    def drop_frame(self) -> bool:
         """True when drop-frame timecode applies (rates 30000/1001 and 60000/1001)."""
         return _drop_per_minute(self.rate) is not None
 
     @property
-    def visible_lines(self):
+    def visible_lines(self) -> int:
+        """Scan lines that carry picture: the raster's height."""
         return self.height
+
+
+# What a ``rate`` argument may be: a standard, its name, (numerator,
+# denominator), a Fraction or a number.
+_RateLike = VideoStandard | str | Fraction | tuple[int, int] | float
 
 
 def _entry(name, description, width, height, pixel_aspect, rate, interlaced=False, field_order=None,
@@ -175,8 +212,33 @@ STANDARDS = {entry.name: entry for entry in _STANDARD_LIST}
 """Every :class:`VideoStandard` by name (read it, do not change it)."""
 
 
-def standard(name):
-    """The :class:`VideoStandard` called ``name`` (case-insensitive, e.g. 'ntsc', 'HD_1080I')."""
+def standard(name: str | VideoStandard) -> VideoStandard:
+    """Look up a film or video format by name.
+
+    Parameters
+    ----------
+    name : str or VideoStandard
+        A key of :data:`STANDARDS`, case-insensitive, with '-' or ' ' for
+        '_' (e.g. 'ntsc', 'hd-1080i'); a VideoStandard is returned as is.
+
+    Returns
+    -------
+    VideoStandard
+        The format.
+
+    Raises
+    ------
+    InvalidInputError
+        If no standard has that name (the message lists the known ones).
+
+    Examples
+    --------
+    >>> from animtools import camera
+    >>> camera.standard("hd-1080i").name
+    'HD_1080I'
+    >>> camera.standard("PAL").rate, camera.standard("PAL").pixel_aspect
+    ((25, 1), (12, 11))
+    """
     if isinstance(name, VideoStandard):
         return name
     key = str(name).upper().replace("-", "_").replace(" ", "_")
@@ -185,21 +247,50 @@ def standard(name):
     return STANDARDS[key]
 
 
-def blender_render_settings(name, duration_seconds=None, frame_start=1, last_frame=None):
+def blender_render_settings(name: str | VideoStandard, duration_seconds: float | None = None,
+                            frame_start: int = 1, last_frame: int | None = None) -> dict:
     """Blender render settings for a standard, as plain numbers.
 
-    Returns a dict with ``resolution_x``, ``resolution_y``,
-    ``resolution_percentage`` (100), ``pixel_aspect_x``, ``pixel_aspect_y``
-    (the smaller 1), ``fps`` (int) and ``fps_base`` (``fps / fps_base`` is
-    the exact rate), ``frame_start``, and, when ``duration_seconds`` is
-    given, ``frame_end`` so that the range holds the whole frames of that
-    duration (``round(duration * rate)`` frames, at least one).
-
     Every argument is checked before anything is returned, so a caller that
-    applies the dict only on success changes nothing on bad input:
-    ``duration_seconds`` must be a finite number > 0 and, with
-    ``last_frame`` (Blender's largest frame number), the range must end by
-    that frame.
+    applies the dict only on success changes nothing on bad input.
+
+    Parameters
+    ----------
+    name : str or VideoStandard
+        The format (see :func:`standard`).
+    duration_seconds : float or None, optional
+        Length of the frame range, a finite number > 0; None leaves
+        ``frame_end`` out.
+    frame_start : int, optional
+        First frame of the range, a whole number.
+    last_frame : int or None, optional
+        Blender's largest frame number: the range must end by it.
+
+    Returns
+    -------
+    dict
+        ``resolution_x``, ``resolution_y``, ``resolution_percentage``
+        (100), ``pixel_aspect_x``, ``pixel_aspect_y`` (the smaller 1),
+        ``fps`` (int) and ``fps_base`` (``fps / fps_base`` is the exact
+        rate), ``frame_start``, and, with ``duration_seconds``,
+        ``frame_end`` so that the range holds the whole frames of that
+        duration (``round(duration * rate)`` frames, at least one).
+
+    Raises
+    ------
+    InvalidInputError
+        If the standard is unknown, ``frame_start`` is not a whole number,
+        the duration is not a finite positive number, or the range would
+        end past ``last_frame``.
+
+    Examples
+    --------
+    >>> from animtools import camera
+    >>> settings = camera.blender_render_settings("NTSC", duration_seconds=10)
+    >>> settings["fps"], round(settings["fps_base"], 6), settings["frame_end"]
+    (30, 1.001, 300)
+    >>> settings["resolution_x"], settings["resolution_y"], settings["pixel_aspect_y"]
+    (720, 486, 1.1)
     """
     entry = standard(name)
     if (isinstance(frame_start, (bool, np.bool_)) or not isinstance(frame_start, (int, float, np.integer, np.floating))
@@ -234,13 +325,38 @@ def blender_render_settings(name, duration_seconds=None, frame_start=1, last_fra
     return settings
 
 
-def rate_from_blender(fps, fps_base=1.0):
-    """Exact frame rate ``(numerator, denominator)`` of Blender's ``render.fps`` / ``render.fps_base``.
+def rate_from_blender(fps: float, fps_base: float = 1.0) -> tuple[int, int]:
+    """Exact frame rate of Blender's ``render.fps`` / ``render.fps_base``.
 
     Blender stores ``fps_base`` in single precision (1.001 reads back as
     1.00100004...), so rates within 0.006 fps of an NTSC-family rate
     (23.976, 29.97, 59.94, ...) snap to it, and others to the nearest
     fraction with denominator up to 1001.
+
+    Parameters
+    ----------
+    fps : float
+        ``render.fps``, positive.
+    fps_base : float, optional
+        ``render.fps_base``, positive.
+
+    Returns
+    -------
+    tuple of int
+        ``(numerator, denominator)`` of the rate.
+
+    Raises
+    ------
+    InvalidInputError
+        If either number is not positive and finite.
+
+    Examples
+    --------
+    >>> from animtools import camera
+    >>> camera.rate_from_blender(30, 1.00100004)
+    (30000, 1001)
+    >>> camera.rate_from_blender(25)
+    (25, 1)
     """
     if not (np.isfinite(fps) and np.isfinite(fps_base) and fps > 0 and fps_base > 0):
         raise InvalidInputError(f"fps and fps_base must be positive, got {describe(fps)}, {describe(fps_base)}")
@@ -315,15 +431,44 @@ def _as_frames(frames):
     return array.astype(np.int64)
 
 
-def frames_to_timecode_fields(frames, rate, drop_frame=None):
-    """Frame counts (array, >= 0) to timecode fields ``(hours, minutes, seconds, frames)``.
+def frames_to_timecode_fields(frames: npt.ArrayLike, rate: _RateLike, drop_frame: bool | None = None
+                              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Timecode fields ``(hours, minutes, seconds, frames)`` of frame counts.
 
     Timecode counts at the nominal integer rate (30 for 29.97).  With
-    drop-frame (default for 30000/1001 and 60000/1001 fps) the labels
-    ``;00`` and ``;01`` (``;00``-``;03`` at 59.94) are skipped at the start of
-    every minute except minutes divisible by ten, which keeps the label
-    within a frame of wall-clock time: frame 1800 at 29.97 is 00:01:00;02
-    and frame 17982 is 00:10:00;00.  Hours are not wrapped at 24.
+    drop-frame the labels ``;00`` and ``;01`` (``;00``-``;03`` at 59.94) are
+    skipped at the start of every minute except minutes divisible by ten,
+    which keeps the label within a frame of wall-clock time: frame 1800 at
+    29.97 is 00:01:00;02 and frame 17982 is 00:10:00;00.  Hours are not
+    wrapped at 24.
+
+    Parameters
+    ----------
+    frames : (...) array_like of int
+        Frame counts >= 0 (whole-valued floats are accepted).
+    rate : VideoStandard, str, tuple of int, Fraction or float
+        The frame rate (see :func:`frame_to_timecode`).
+    drop_frame : bool or None, optional
+        Use drop-frame timecode; None (the default) uses it for 30000/1001
+        and 60000/1001 fps, the only rates that define it.
+
+    Returns
+    -------
+    hours, minutes, seconds, frames : (...) numpy.ndarray of int
+        The four fields, each shaped like ``frames``.
+
+    Raises
+    ------
+    InvalidInputError
+        If a frame is negative or not whole, the rate is unusable, or
+        ``drop_frame`` is True for a rate without drop-frame timecode.
+
+    Examples
+    --------
+    >>> from animtools import camera
+    >>> fields = camera.frames_to_timecode_fields([1799, 1800, 17982], 29.97)
+    >>> [f.tolist() for f in fields]
+    [[0, 0, 0], [0, 1, 10], [59, 0, 0], [29, 2, 0]]
     """
     rate = _rate(rate)
     drop = _resolve_drop(rate, drop_frame)
@@ -343,8 +488,41 @@ def frames_to_timecode_fields(frames, rate, drop_frame=None):
     return seconds // 3600, (seconds // 60) % 60, seconds % 60, f
 
 
-def timecode_fields_to_frames(hours, minutes, seconds, frames, rate, drop_frame=None):
-    """Inverse of :func:`frames_to_timecode_fields`; labels that drop-frame skips raise."""
+def timecode_fields_to_frames(hours: npt.ArrayLike, minutes: npt.ArrayLike, seconds: npt.ArrayLike,
+                              frames: npt.ArrayLike, rate: _RateLike, drop_frame: bool | None = None
+                              ) -> np.ndarray:
+    """Frame counts of timecode fields (inverse of :func:`frames_to_timecode_fields`).
+
+    Parameters
+    ----------
+    hours, minutes, seconds, frames : (...) array_like of int
+        The fields, broadcast together; minutes and seconds below 60 and
+        frames below the nominal rate.
+    rate : VideoStandard, str, tuple of int, Fraction or float
+        The frame rate (see :func:`frame_to_timecode`).
+    drop_frame : bool or None, optional
+        Read the fields as drop-frame timecode; None (the default) does for
+        30000/1001 and 60000/1001 fps.
+
+    Returns
+    -------
+    (...) numpy.ndarray of int
+        The frame counts.
+
+    Raises
+    ------
+    InvalidInputError
+        If a field is out of range or negative, or names a label that
+        drop-frame timecode skips.
+
+    Examples
+    --------
+    >>> from animtools import camera
+    >>> camera.timecode_fields_to_frames([0, 0], [1, 10], [0, 0], [2, 0], "NTSC").tolist()
+    [1800, 17982]
+    >>> int(camera.timecode_fields_to_frames(0, 1, 0, 0, 25))
+    1500
+    """
     rate = _rate(rate)
     drop = _resolve_drop(rate, drop_frame)
     base = _nominal_fps(rate)
@@ -359,14 +537,43 @@ def timecode_fields_to_frames(hours, minutes, seconds, frames, rate, drop_frame=
     return label - drop * (total_minutes - total_minutes // 10)
 
 
-def frame_to_timecode(frame, rate, drop_frame=None):
-    """SMPTE timecode string of a frame count, ``'HH:MM:SS:FF'`` (``'HH:MM:SS;FF'`` for drop-frame).
+def frame_to_timecode(frame: int, rate: _RateLike, drop_frame: bool | None = None) -> str:
+    """SMPTE timecode string of a frame count.
 
-    ``rate`` is a :class:`VideoStandard`, its name, ``(numerator,
-    denominator)``, or a number (29.97 and 59.94 are read as 30000/1001 and
-    60000/1001).  Frame 0 is 00:00:00:00; a Blender caller passes
+    Frame 0 is 00:00:00:00; a Blender caller passes
     ``scene.frame_current - scene.frame_start``.  Negative frames get a
     leading '-'.
+
+    Parameters
+    ----------
+    frame : int
+        The frame count, a whole number.
+    rate : VideoStandard, str, tuple of int, Fraction or float
+        A :class:`VideoStandard`, its name, ``(numerator, denominator)``, a
+        Fraction, or a number (29.97 and 59.94 are read as 30000/1001 and
+        60000/1001).
+    drop_frame : bool or None, optional
+        Use drop-frame timecode (see :func:`frames_to_timecode_fields`);
+        None (the default) uses it where the rate defines it.
+
+    Returns
+    -------
+    str
+        ``'HH:MM:SS:FF'``, or ``'HH:MM:SS;FF'`` for drop-frame.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``frame`` is not whole, the rate is unusable, or ``drop_frame``
+        is True for a rate without drop-frame timecode.
+
+    Examples
+    --------
+    >>> from animtools import camera
+    >>> camera.frame_to_timecode(1800, "NTSC")
+    '00:01:00;02'
+    >>> camera.frame_to_timecode(1800, 25), camera.frame_to_timecode(-3, 24)
+    ('00:01:12:00', '-00:00:00:03')
     """
     if int(frame) != frame:
         raise InvalidInputError(f"frame must be a whole number, got {describe(frame)}")
@@ -382,11 +589,38 @@ def frame_to_timecode(frame, rate, drop_frame=None):
 _TIMECODE = re.compile(r"^\s*(-?)(\d+):(\d{1,2}):(\d{1,2})([:;.,])(\d+)\s*$")
 
 
-def timecode_to_frame(timecode, rate, drop_frame=None):
+def timecode_to_frame(timecode: str, rate: _RateLike, drop_frame: bool | None = None) -> int:
     """Frame count of a timecode string (inverse of :func:`frame_to_timecode`).
 
-    A ';' (or ',' / '.') before the frames field marks drop-frame; with
-    ``drop_frame=None`` the separator decides, else ``drop_frame`` does.
+    Parameters
+    ----------
+    timecode : str
+        ``'HH:MM:SS:FF'``, or with ';' (or ',' or '.') before the frames
+        field for drop-frame; a leading '-' negates it.
+    rate : VideoStandard, str, tuple of int, Fraction or float
+        The frame rate (see :func:`frame_to_timecode`).
+    drop_frame : bool or None, optional
+        Read the timecode as drop-frame; None (the default) lets the
+        separator decide.
+
+    Returns
+    -------
+    int
+        The frame count.
+
+    Raises
+    ------
+    InvalidInputError
+        If the string is not a timecode, a field is out of range, or it
+        names a label that drop-frame timecode skips.
+
+    Examples
+    --------
+    >>> from animtools import camera
+    >>> camera.timecode_to_frame("00:01:00;02", 29.97)
+    1800
+    >>> camera.timecode_to_frame("00:01:00:00", 25)
+    1500
     """
     match = _TIMECODE.match(str(timecode))
     if not match:
@@ -398,8 +632,34 @@ def timecode_to_frame(timecode, rate, drop_frame=None):
     return -frame if sign else frame
 
 
-def frame_to_seconds(frame, rate):
-    """Time of a frame in seconds at the exact rate (frame * denominator / numerator)."""
+def frame_to_seconds(frame: npt.ArrayLike, rate: _RateLike) -> np.ndarray:
+    """Time of frames in seconds at the exact rate, ``frame * denominator / numerator``.
+
+    Parameters
+    ----------
+    frame : (...) array_like
+        Frame counts (fractions of frames allowed).
+    rate : VideoStandard, str, tuple of int, Fraction or float
+        The frame rate (see :func:`frame_to_timecode`).
+
+    Returns
+    -------
+    (...) numpy.ndarray
+        Seconds, float64.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``frame`` holds NaN or inf or the rate is unusable.
+
+    Examples
+    --------
+    >>> from animtools import camera
+    >>> camera.frame_to_seconds([0, 30000], (30000, 1001)).tolist()
+    [0.0, 1001.0]
+    >>> float(camera.frame_to_seconds(48, "FILM"))
+    2.0
+    """
     numerator, denominator = _rate(rate)
     return as_float_array(frame, "frame") * denominator / numerator
 
@@ -425,17 +685,65 @@ def _yuv_matrix():
     return np.stack((y, _U_SCALE * (np.array([0.0, 0.0, 1.0]) - y), _V_SCALE * (np.array([1.0, 0.0, 0.0]) - y)))
 
 
-def rgb_to_yuv(rgb):
-    """Analogue YUV of R'G'B' (..., 3): ``Y`` by Eq. B.170, ``U = 0.492 (B - Y)``, ``V = 0.877 (R - Y)``.
+def rgb_to_yuv(rgb: npt.ArrayLike) -> np.ndarray:
+    """Analogue YUV of gamma-encoded R'G'B' (Eq. B.170 for Y).
 
-    B.10 calls U and V scaled versions of B - Y and R - Y; the scales are
-    BT.470's (U in [-0.436, 0.436], V in [-0.615, 0.615]).
+    ``Y = 0.299 R + 0.587 G + 0.114 B`` (Eq. B.170), ``U = 0.492 (B - Y)``
+    and ``V = 0.877 (R - Y)``.  B.10 calls U and V scaled versions of B - Y
+    and R - Y; the scales are BT.470's (U in [-0.436, 0.436], V in
+    [-0.615, 0.615]).
+
+    Parameters
+    ----------
+    rgb : (..., 3) array_like
+        R'G'B' in [0, 1]; NaN or inf raise InvalidInputError.
+
+    Returns
+    -------
+    (..., 3) numpy.ndarray
+        ``(Y, U, V)``.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``rgb`` does not end in 3 or holds NaN or inf.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import camera
+    >>> (np.round(camera.rgb_to_yuv([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]), 6) + 0.0).tolist()
+    [[0.299, -0.147138, 0.615], [0.114, 0.436, -0.100014]]
     """
     return _colour(rgb, "rgb") @ _yuv_matrix().T
 
 
-def yuv_to_rgb(yuv):
-    """Inverse of :func:`rgb_to_yuv`."""
+def yuv_to_rgb(yuv: npt.ArrayLike) -> np.ndarray:
+    """R'G'B' of analogue YUV (inverse of :func:`rgb_to_yuv`).
+
+    Parameters
+    ----------
+    yuv : (..., 3) array_like
+        ``(Y, U, V)``; NaN or inf raise InvalidInputError.
+
+    Returns
+    -------
+    (..., 3) numpy.ndarray
+        R'G'B', unclipped.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``yuv`` does not end in 3 or holds NaN or inf.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import camera
+    >>> yuv = camera.rgb_to_yuv([0.2, 0.5, 0.8])
+    >>> (np.round(camera.yuv_to_rgb(yuv), 6) + 0.0).tolist()
+    [0.2, 0.5, 0.8]
+    """
     return _colour(yuv, "yuv") @ np.linalg.inv(_yuv_matrix()).T
 
 
@@ -447,12 +755,34 @@ def _standard_name(standard_name):
     return key
 
 
-def ycbcr_matrix(standard="BT.601"):
-    """3x3 matrix from R'G'B' to ``(Y', Pb, Pr)`` with Y' in [0, 1] and Pb, Pr in [-0.5, 0.5].
+def ycbcr_matrix(standard: str = "BT.601") -> np.ndarray:
+    """Matrix from R'G'B' to ``(Y', Pb, Pr)`` with Y' in [0, 1] and Pb, Pr in [-0.5, 0.5].
 
     ``Y' = Kr R' + (1 - Kr - Kb) G' + Kb B'`` (Eq. B.170 for BT.601's
     Kr = 0.299, Kb = 0.114; BT.709 has Kr = 0.2126, Kb = 0.0722),
     ``Pb = (B' - Y') / (2 (1 - Kb))``, ``Pr = (R' - Y') / (2 (1 - Kr))``.
+
+    Parameters
+    ----------
+    standard : str, optional
+        'BT.601' (the default) or 'BT.709' ('601', 'bt709', ... also do).
+
+    Returns
+    -------
+    (3, 3) numpy.ndarray
+        Rows Y', Pb, Pr.
+
+    Raises
+    ------
+    InvalidInputError
+        If the standard is neither BT.601 nor BT.709.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import camera
+    >>> np.round(camera.ycbcr_matrix("BT.709"), 4).tolist()
+    [[0.2126, 0.7152, 0.0722], [-0.1146, -0.3854, 0.5], [0.5, -0.4542, -0.0458]]
     """
     kr, kb = _LUMA[_standard_name(standard)]
     y = np.array([kr, 1.0 - kr - kb, kb])
@@ -477,21 +807,86 @@ def _range_terms(value_range, bits):
     raise InvalidInputError(f"value_range must be 'full' or 'studio', got {describe(value_range)}")
 
 
-def rgb_to_ycbcr(rgb, standard="BT.601", value_range="studio", bits=8):
-    """Digital Y'CbCr code values (unrounded floats) of R'G'B' in [0, 1], shape (..., 3).
+def rgb_to_ycbcr(rgb: npt.ArrayLike, standard: str = "BT.601", value_range: str = "studio",
+                 bits: int = 8) -> np.ndarray:
+    """Digital Y'CbCr code values (unrounded floats) of R'G'B'.
 
     Studio range at 8 bits: ``Y = 16 + 219 Y'``, ``Cb = 128 + 224 Pb``,
     ``Cr = 128 + 224 Pr`` (e.g. BT.601 ``Y = 16 + 65.481 R + 128.553 G +
     24.966 B``); full range (JFIF): ``Y = 255 Y'``, ``Cb = 128 + 255 Pb``.
     Other bit depths scale the codes by ``2^(bits - 8)`` (studio) or use
     ``2^bits - 1`` and ``2^(bits - 1)`` (full).  See :func:`ycbcr_matrix`.
+
+    Parameters
+    ----------
+    rgb : (..., 3) array_like
+        Gamma-encoded R'G'B' in [0, 1]; NaN or inf raise InvalidInputError.
+    standard : str, optional
+        'BT.601' (the default) or 'BT.709'.
+    value_range : str, optional
+        'studio' (also 'limited', 'tv', 'video'; the default) or 'full'
+        (also 'pc', 'jpeg').
+    bits : int, optional
+        Bit depth from 8 to 16.
+
+    Returns
+    -------
+    (..., 3) numpy.ndarray
+        ``(Y, Cb, Cr)`` code values.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``rgb`` does not end in 3 or holds NaN or inf, or the standard,
+        range or bit depth is unknown.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import camera
+    >>> (np.round(camera.rgb_to_ycbcr([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [1.0, 0.0, 0.0]]), 3) + 0.0).tolist()
+    [[16.0, 128.0, 128.0], [235.0, 128.0, 128.0], [81.481, 90.203, 240.0]]
+    >>> np.round(camera.rgb_to_ycbcr([1.0, 1.0, 1.0], value_range="full", bits=10), 3).tolist()
+    [1023.0, 512.0, 512.0]
     """
     offset, scale = _range_terms(value_range, bits)
     return offset + (_colour(rgb, "rgb") @ ycbcr_matrix(standard).T) * scale
 
 
-def ycbcr_to_rgb(ycbcr, standard="BT.601", value_range="studio", bits=8):
-    """Inverse of :func:`rgb_to_ycbcr` (no clipping, so it round-trips exactly)."""
+def ycbcr_to_rgb(ycbcr: npt.ArrayLike, standard: str = "BT.601", value_range: str = "studio",
+                 bits: int = 8) -> np.ndarray:
+    """R'G'B' of Y'CbCr code values (inverse of :func:`rgb_to_ycbcr`).
+
+    Nothing is clipped, so it round-trips exactly.
+
+    Parameters
+    ----------
+    ycbcr : (..., 3) array_like
+        ``(Y, Cb, Cr)`` code values; NaN or inf raise InvalidInputError.
+    standard : str, optional
+        'BT.601' (the default) or 'BT.709'.
+    value_range : str, optional
+        'studio' (the default) or 'full'.
+    bits : int, optional
+        Bit depth from 8 to 16.
+
+    Returns
+    -------
+    (..., 3) numpy.ndarray
+        R'G'B', unclipped.
+
+    Raises
+    ------
+    InvalidInputError
+        As :func:`rgb_to_ycbcr`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import camera
+    >>> (np.round(camera.ycbcr_to_rgb([[16.0, 128.0, 128.0], [235.0, 128.0, 128.0]]), 6) + 0.0).tolist()
+    [[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]]
+    """
     offset, scale = _range_terms(value_range, bits)
     normalised = (_colour(ycbcr, "ycbcr") - offset) / scale
     return normalised @ np.linalg.inv(ycbcr_matrix(standard)).T
@@ -521,14 +916,44 @@ def _block_mean(channel, rows, columns):
     return sums / np.outer(row_counts, column_counts)
 
 
-def subsample_chroma(image, scheme="4:2:0"):
-    """Split a (h, w, 3) Y'CbCr image into full-size luma and subsampled chroma.
+def subsample_chroma(image: npt.ArrayLike, scheme: str = "4:2:0") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Split a Y'CbCr image into full-size luma and subsampled chroma.
 
-    Returns ``(y (h, w), cb, cr)`` with each chroma plane the mean over its
-    block (see :data:`CHROMA_SCHEMES`); partial blocks at the right and
-    bottom edges average the pixels they have.  B.10 describes 4:1:1 as
-    halving both directions; that is 4:2:0 (see the errata), and 4:1:1 here
-    is the DV-NTSC scheme of one chroma sample per four pixels of a row.
+    Each chroma plane is the mean over its block (see
+    :data:`CHROMA_SCHEMES`); partial blocks at the right and bottom edges
+    average the pixels they have.  B.10 describes 4:1:1 as halving both
+    directions; that is 4:2:0 (see the errata), and 4:1:1 here is the
+    DV-NTSC scheme of one chroma sample per four pixels of a row.
+
+    Parameters
+    ----------
+    image : (h, w, 3) array_like
+        Y'CbCr (or any three channels), ``h, w >= 1``; NaN or inf raise
+        InvalidInputError.
+    scheme : str, optional
+        '4:4:4', '4:2:2', '4:2:0' (the default) or '4:1:1'.
+
+    Returns
+    -------
+    y : (h, w) numpy.ndarray
+        The luma plane.
+    cb, cr : (ceil(h / rows), ceil(w / columns)) numpy.ndarray
+        The chroma planes, one value per block of the scheme.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``image`` is not (h, w, 3) or the scheme is unknown.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import camera
+    >>> image = np.zeros((2, 4, 3))
+    >>> image[..., 1] = np.arange(8).reshape(2, 4)
+    >>> y, cb, cr = camera.subsample_chroma(image, "4:2:0")
+    >>> y.shape, cb.tolist()
+    ((2, 4), [[2.5, 4.5]])
     """
     image = as_float_array(image, "image", trailing=(3,))
     if image.ndim != 3 or image.shape[0] == 0 or image.shape[1] == 0:
@@ -538,8 +963,41 @@ def subsample_chroma(image, scheme="4:2:0"):
             _block_mean(image[..., 2], rows, columns))
 
 
-def upsample_chroma(y, cb, cr, scheme="4:2:0"):
-    """Rebuild a (h, w, 3) image from :func:`subsample_chroma`'s planes by repeating chroma over its block."""
+def upsample_chroma(y: npt.ArrayLike, cb: npt.ArrayLike, cr: npt.ArrayLike, scheme: str = "4:2:0") -> np.ndarray:
+    """Rebuild an image from :func:`subsample_chroma`'s planes.
+
+    Each chroma value is repeated over its block.
+
+    Parameters
+    ----------
+    y : (h, w) array_like
+        The luma plane.
+    cb, cr : (ceil(h / rows), ceil(w / columns)) array_like
+        The chroma planes of ``scheme``.
+    scheme : str, optional
+        '4:4:4', '4:2:2', '4:2:0' (the default) or '4:1:1'.
+
+    Returns
+    -------
+    (h, w, 3) numpy.ndarray
+        The Y'CbCr image.
+
+    Raises
+    ------
+    InvalidInputError
+        If the planes' shapes do not fit the scheme, they hold NaN or inf,
+        or the scheme is unknown.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import camera
+    >>> image = np.zeros((2, 4, 3))
+    >>> image[..., 1] = np.arange(8).reshape(2, 4)
+    >>> planes = camera.subsample_chroma(image, "4:2:2")
+    >>> camera.upsample_chroma(*planes, "4:2:2")[..., 1].tolist()
+    [[0.5, 0.5, 2.5, 2.5], [4.5, 4.5, 6.5, 6.5]]
+    """
     y = as_float_array(y, "y")
     cb = as_float_array(cb, "cb")
     cr = as_float_array(cr, "cr")

@@ -11,27 +11,77 @@ it closes.
 import math
 import os
 import struct
+from typing import BinaryIO
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InvalidInputError
 
 __all__ = ["PC2Writer", "read_pc2", "MAGIC"]
 
 MAGIC = b"POINTCACHE2\0"
+"""The 12 bytes a PC2 file starts with."""
 _HEADER = struct.Struct("<12siiffi")
 _INT32_MAX = 2**31 - 1
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 class PC2Writer:
-    """Write samples of ``point_count`` points to an open binary file, in order.
+    """Write a PC2 point cache sample by sample.
 
-    Use as a context manager; the header's sample count is written at the
-    end.  Every sample must have shape (point_count, 3).
+    Use it as a context manager: the header is written at once and its
+    sample count filled in when the block ends without an exception (or on
+    :meth:`close`), so a bake never holds every frame in memory.  The
+    header stores int32 and float32, so the arguments are checked against
+    what it can hold.
+
+    Parameters
+    ----------
+    handle : binary file
+        Open for writing and seekable, e.g. ``open(path, "wb")`` or an
+        ``io.BytesIO``; the caller closes it.
+    point_count : int
+        Points per sample, from 1 to 2**31 - 1.
+    start_frame : float, optional
+        Frame of the first sample, a finite float32.
+    sample_rate : float, optional
+        Frames between samples, a positive finite float32.
+
+    Attributes
+    ----------
+    handle, point_count, start_frame, sample_rate
+        The arguments, the numbers as int and float.
+    samples : int
+        Samples written so far.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``point_count``, ``start_frame`` or ``sample_rate`` cannot be
+        stored in the header.
+
+    See Also
+    --------
+    read_pc2
+
+    Examples
+    --------
+    >>> import io
+    >>> import numpy as np
+    >>> from animtools.io import PC2Writer
+    >>> buffer = io.BytesIO()
+    >>> with PC2Writer(buffer, point_count=2, start_frame=1.0) as writer:
+    ...     writer.write([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    ...     writer.write([[0.0, 0.5, 0.0], [1.0, 0.5, 0.0]])
+    >>> writer.samples, len(buffer.getvalue())
+    (2, 80)
+    >>> buffer.getvalue()[:12]
+    b'POINTCACHE2\\x00'
     """
 
-    def __init__(self, handle, point_count, start_frame=0.0, sample_rate=1.0):
+    def __init__(self, handle: BinaryIO, point_count: int, start_frame: float = 0.0,
+                 sample_rate: float = 1.0) -> None:
         # The header stores int32 and float32: anything else could not be read back.
         if (isinstance(point_count, bool) or not isinstance(point_count, (int, np.integer))
                 or not 1 <= point_count <= _INT32_MAX):
@@ -54,7 +104,20 @@ class PC2Writer:
         self.handle.seek(0)
         self.handle.write(_HEADER.pack(MAGIC, 1, self.point_count, self.start_frame, self.sample_rate, self.samples))
 
-    def write(self, points):
+    def write(self, points: npt.ArrayLike) -> None:
+        """Append one sample.
+
+        Parameters
+        ----------
+        points : (point_count, 3) array_like
+            Positions, stored as little-endian float32.
+
+        Raises
+        ------
+        InvalidInputError
+            If the shape is wrong, the values are not numbers, or one is
+            NaN, infinite or beyond float32's range.
+        """
         try:
             points = np.asarray(points)
         except (TypeError, ValueError) as error:
@@ -72,25 +135,68 @@ class PC2Writer:
         self.handle.write(np.ascontiguousarray(points, dtype="<f4").tobytes())
         self.samples += 1
 
-    def close(self):
+    def close(self) -> None:
+        """Write the final sample count into the header and flush (the handle stays open)."""
         self._write_header()
         self.handle.flush()
 
-    def __enter__(self):
+    def __enter__(self) -> "PC2Writer":
         return self
 
-    def __exit__(self, kind, value, traceback):
+    def __exit__(self, kind, value, traceback) -> bool:
         if kind is None:
             self.close()
         return False
 
 
-def read_pc2(path):
-    """(start_frame, sample_rate, samples (samples, points, 3) float32) of a PC2 file.
+def read_pc2(path: str | os.PathLike) -> tuple[float, float, np.ndarray]:
+    """Read a PC2 point cache.
 
     The header's counts are checked against the file's size before anything
     is allocated, so a damaged or hostile header claiming billions of points
     is refused instead of exhausting memory.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    start_frame : float
+        Frame of the first sample.
+    sample_rate : float
+        Frames between samples.
+    samples : (samples, points, 3) numpy.ndarray
+        The positions, float32.
+
+    Raises
+    ------
+    InvalidInputError
+        If the file is not a PC2 version 1 file, its header is unusable, or
+        its size does not match the header.
+    OSError
+        If the file cannot be opened.
+
+    See Also
+    --------
+    PC2Writer
+
+    Examples
+    --------
+    >>> import os
+    >>> import tempfile
+    >>> from animtools.io import PC2Writer, read_pc2
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = os.path.join(folder, "wave.pc2")
+    ...     with open(path, "wb") as handle, PC2Writer(handle, 1, start_frame=10.0, sample_rate=0.5) as writer:
+    ...         for frame in range(3):
+    ...             writer.write([[0.0, 0.0, 0.25 * frame]])
+    ...     start, rate, samples = read_pc2(path)
+    >>> start, rate, samples.shape, samples.dtype.name
+    (10.0, 0.5, (3, 1, 3), 'float32')
+    >>> samples[:, 0, 2].tolist()
+    [0.0, 0.25, 0.5]
     """
     with open(path, "rb") as handle:
         header = handle.read(_HEADER.size)
