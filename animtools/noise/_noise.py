@@ -11,7 +11,7 @@ point, with floor (not the listing's truncating ``(int)`` cast, see ERRATA)
 so that the field is C1 everywhere.  At integer points it returns the
 lattice values exactly, and it is periodic with period 256 on every axis.
 
-The value table comes from B.6.3's generator (:mod:`animtools.random_numbers`)
+The value table comes from B.6.3's generator (:class:`RandomNumbers`)
 instead of C's ``rand()``, so a seed (int or str) names one field on every
 platform; the default seed 665 is the book's ``valueTableInit(665)``.  The
 permutation is the book's table by default.
@@ -49,11 +49,13 @@ Periodic lattices take a general (slower) gather path.
 import math
 import os
 import threading
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+import numpy.typing as npt
 
-from .._arrays import as_float_array, describe
+from .._arrays import as_float_array, describe, row_blocks
 from ..errors import InvalidInputError
 from ._random_numbers import RandomNumbers, integer_seed
 
@@ -103,9 +105,14 @@ BOOK_PERMUTATION.setflags(write=False)
 # Lattice coordinates are converted to int32; beyond 2^31 cells there is no
 # fractional part left in float32 anyway (and little in float64).
 _LATTICE_LIMIT = 2.0 ** 31
-_BLOCK = 1 << 13
+# The kernel's big arrays hold one number per lattice column of a point (the
+# 4 x 4 columns of its y and z neighbours), so this many numbers per row is
+# what row_blocks needs to keep each of them cache-sized (8k points a block).
+_NUMBERS_PER_POINT = 16
 _THREADS = max(1, min(4, os.cpu_count() or 1))
-_executor = None
+_pool = None
+# Guards making and releasing the pool, which may happen on different threads.
+_pool_lock = threading.Lock()
 _HASH_WIDTH = TABSIZE + 3
 # Offsets of the 16 lattice columns (z - 1 .. z + 2, y - 1 .. y + 2) in the hash table.
 _COLUMN_OFFSETS = np.array([k * _HASH_WIDTH + j for k in range(4) for j in range(4)], dtype=np.intp)[:, None]
@@ -133,39 +140,78 @@ class _Scratch(threading.local):
         return buffer[:size].reshape(shape)
 
 
+def _worker_pool():
+    """The module's thread pool, made on first use (again after :func:`release`)."""
+    global _pool
+    with _pool_lock:
+        if _pool is None:
+            _pool = ThreadPoolExecutor(_THREADS, thread_name_prefix="animtools-noise")
+        return _pool
+
+
 def _map(function, count):
     """Run ``function(block_slice)`` over blocks of ``count`` rows, threaded when it pays."""
-    global _executor
-    blocks = [slice(s, min(s + _BLOCK, count)) for s in range(0, count, _BLOCK)]
+    blocks = row_blocks(count, _NUMBERS_PER_POINT)
     if len(blocks) < 2 or _THREADS < 2:
         for block in blocks:
             function(block)
         return
-    if _executor is None:
-        _executor = ThreadPoolExecutor(_THREADS, thread_name_prefix="animtools-noise")
-    for future in [_executor.submit(function, block) for block in blocks]:
+    pool = _worker_pool()
+    for future in [pool.submit(function, block) for block in blocks]:
         future.result()
 
 
-def release():
+def release() -> None:
     """Stop the worker threads and drop the cached noise fields.
 
-    They are made again on the next evaluation; the Blender add-on calls
-    this when it is disabled, so nothing of it keeps running.
+    Both are made again by the next evaluation, which gives the same values
+    as before.  The Blender add-on calls this when it is disabled, so
+    nothing of it keeps running; the call waits until the worker threads
+    have finished.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> before = noise.noise([[0.5, 0.25, 0.125]]).tolist()
+    >>> noise.release()
+    >>> noise.noise([[0.5, 0.25, 0.125]]).tolist() == before
+    True
     """
-    global _executor
-    executor, _executor = _executor, None
-    if executor is not None:
-        executor.shutdown(wait=True)
+    global _pool
+    with _pool_lock:
+        pool, _pool = _pool, None
+    if pool is not None:
+        pool.shutdown(wait=True)
     _FIELDS.clear()
 
 
-def catmull_rom_weights(u):
+def catmull_rom_weights(u: npt.ArrayLike) -> np.ndarray:
     """Weights of the four knots in B.6.1's ``spline`` (FP matrix) at u, stacked last.
 
-    spline(u, k) = sum_i w_i(u) k_i with
+    ``spline(u, k) = sum_i w_i(u) k_i`` with
     w0 = -u/2 + u^2 - u^3/2, w1 = 1 - 5u^2/2 + 3u^3/2,
-    w2 = u/2 + 2u^2 - 3u^3/2, w3 = -u^2/2 + u^3/2.
+    w2 = u/2 + 2u^2 - 3u^3/2, w3 = -u^2/2 + u^3/2.  They sum to 1.
+
+    Parameters
+    ----------
+    u : (...) array_like
+        Fractions of the way from knot 1 to knot 2, normally in [0, 1].
+        Float input keeps its dtype; anything else becomes float64.
+
+    Returns
+    -------
+    (..., 4) ndarray
+        The weights of knots 0 .. 3 at each ``u``.
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> noise.catmull_rom_weights([0.25, 0.5]).tolist()
+    [[-0.0703125, 0.8671875, 0.2265625, -0.0234375], [-0.0625, 0.5625, 0.5625, -0.0625]]
     """
     u = np.asarray(u)
     w = np.empty(u.shape + (4,), dtype=u.dtype if u.dtype.kind == "f" else np.float64)
@@ -245,8 +291,40 @@ def _check_octave_range(frequencies, amplitudes, magnitude, dtype):
             f"an octave amplitude ({smallest:g}) underflows {np.dtype(dtype).name}: use fewer octaves or a larger gain")
 
 
-def fractal_octaves(octaves, lacunarity=2.0, gain=0.5, frequency=1.0):
-    """(frequencies, amplitudes) of a fractal sum: frequency * lacunarity^o, gain^o."""
+def fractal_octaves(octaves: int, lacunarity: float = 2.0, gain: float = 0.5,
+                    frequency: float = 1.0) -> tuple[list[float], list[float]]:
+    """(frequencies, amplitudes) of a fractal sum: frequency * lacunarity^o, gain^o.
+
+    Octave o = 0 .. octaves - 1 of the fractal (fBm) sum of B.6.2.
+
+    Parameters
+    ----------
+    octaves : int
+        The number of octaves, at least 1.
+    lacunarity : float, optional
+        The frequency ratio of consecutive octaves, positive.
+    gain : float, optional
+        The amplitude ratio of consecutive octaves, positive.
+    frequency : float, optional
+        The frequency of octave 0, positive.
+
+    Returns
+    -------
+    frequencies, amplitudes : list of float
+        One of each per octave.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``octaves`` is not a positive int, a ratio or the frequency is
+        not positive and finite, or the octaves overflow the float range.
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> noise.fractal_octaves(3)
+    ([1.0, 2.0, 4.0], [1.0, 0.5, 0.25])
+    """
     if isinstance(octaves, (bool, np.bool_)) or not isinstance(octaves, (int, np.integer)) or octaves < 1:
         raise InvalidInputError(f"octaves must be a positive int, got {describe(octaves)}")
     for name, value in (("lacunarity", lacunarity), ("gain", gain), ("frequency", frequency)):
@@ -263,8 +341,33 @@ def fractal_octaves(octaves, lacunarity=2.0, gain=0.5, frequency=1.0):
     return frequencies, amplitudes
 
 
-def turbulence_octaves(min_frequency, max_frequency):
-    """B.6.2's frequencies f = MINFREQ, 2 MINFREQ, ... while f < MAXFREQ, amplitudes 1/f."""
+def turbulence_octaves(min_frequency: float, max_frequency: float) -> tuple[list[float], list[float]]:
+    """B.6.2's frequencies f = MINFREQ, 2 MINFREQ, ... while f < MAXFREQ, amplitudes 1/f.
+
+    Parameters
+    ----------
+    min_frequency : float
+        The book's MINFREQ, the first frequency; positive and finite.
+    max_frequency : float
+        The book's MAXFREQ; frequencies stay below it.
+
+    Returns
+    -------
+    frequencies, amplitudes : list of float
+        The doubling frequencies and their amplitudes ``1 / f``.
+
+    Raises
+    ------
+    InvalidInputError
+        If a bound is not positive and finite, or ``min_frequency`` is not
+        below ``max_frequency``.
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> noise.turbulence_octaves(1, 8)
+    ([1.0, 2.0, 4.0], [1.0, 0.5, 0.25])
+    """
     for name, value in (("min_frequency", min_frequency), ("max_frequency", max_frequency)):
         if not math.isfinite(value) or value <= 0:
             raise InvalidInputError(f"{name} must be a positive finite number, got {describe(value)}")
@@ -279,7 +382,7 @@ def turbulence_octaves(min_frequency, max_frequency):
     return frequencies, [1.0 / f for f in frequencies]
 
 
-def loop_time_periods(loop_period, speed, frequencies):
+def loop_time_periods(loop_period: float, speed: float, frequencies: Sequence[float]) -> list[int]:
     """Time-lattice period T_o (in cells) of each octave of a loop of ``loop_period`` frames.
 
     Octave o would cross ``loop_period * speed * f_o`` time cells in one loop;
@@ -287,6 +390,26 @@ def loop_time_periods(loop_period, speed, frequencies):
     (T_o = max(1, floor(x + 1/2))), and the octave then runs at T_o /
     loop_period cells per frame so that exactly T_o cells pass per loop.  A
     period of 1 cell makes the octave constant in time.
+
+    Parameters
+    ----------
+    loop_period : float
+        Frames per loop.
+    speed : float
+        Time cells per frame at frequency 1.
+    frequencies : sequence of float
+        The spatial frequency of each octave.
+
+    Returns
+    -------
+    list of int
+        T_o for each octave, at least 1.
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> noise.loop_time_periods(48, 0.05, [1.0, 2.0, 4.0, 8.0])
+    [2, 5, 10, 19]
     """
     return [max(1, int(math.floor(loop_period * speed * f + 0.5))) for f in frequencies]
 
@@ -294,14 +417,40 @@ def loop_time_periods(loop_period, speed, frequencies):
 class NoiseField:
     """One value-noise field (B.6.1): a seed's lattice table and a permutation.
 
-    ``NoiseField(seed=665, permutation="book")``.  ``seed`` is an int >= 0
-    or a str; the value table is ``1 - 2 * uniform()`` from B.6.3's generator
-    (256 numbers per component, three components for :meth:`vector_noise`).
-    ``permutation`` is ``"book"`` (the listing's table) or ``"seeded"`` (a
-    Fisher-Yates shuffle drawn from the same generator after the values).
+    The value table is ``1 - 2 * uniform()`` from B.6.3's generator (256
+    numbers per component, three components for :meth:`vector_noise`), so
+    a seed names the same field on every machine.  The module functions
+    (:func:`noise`, :func:`turbulence`, ...) use the cached field of
+    :func:`field`.
+
+    Parameters
+    ----------
+    seed : int or str, optional
+        An int >= 0 or a str (hashed by :func:`string_seed`); the default
+        665 is the book's ``valueTableInit(665)``.
+    permutation : str, optional
+        ``"book"`` (the listing's table) or ``"seeded"`` (a Fisher-Yates
+        shuffle drawn from the same generator after the values).
+
+    Raises
+    ------
+    InvalidInputError
+        If the seed is neither a non-negative int nor a str, or the
+        permutation is neither ``"book"`` nor ``"seeded"``.
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> field = noise.NoiseField(665)
+    >>> field
+    NoiseField(seed=665)
+    >>> round(float(field.noise([0.5, 0.25, 0.125])), 6)
+    -0.696031
+    >>> noise.NoiseField(665, permutation="seeded").permutation.shape
+    (256,)
     """
 
-    def __init__(self, seed=DEFAULT_SEED, permutation="book"):
+    def __init__(self, seed: int | str = DEFAULT_SEED, permutation: str = "book") -> None:
         self.seed = integer_seed(seed)
         generator = RandomNumbers(self.seed)
         self.values = np.stack([1.0 - 2.0 * generator.uniform(TABSIZE) for _ in range(3)])
@@ -342,16 +491,59 @@ class NoiseField:
     def __repr__(self):
         return f"NoiseField(seed={self.seed})"
 
-    def bound(self, dims=3, components=1):
+    def bound(self, dims: int = 3, components: int = 1) -> float:
         """Proved bound on |noise| in ``dims`` dimensions: max|value| * 1.25^dims.
 
-        Over the first ``components`` value tables (1: :meth:`noise`, 3: :meth:`vector_noise`).
+        Parameters
+        ----------
+        dims : int, optional
+            3 for spatial noise, 4 for time-extended noise.
+        components : int, optional
+            Over the first ``components`` value tables (1: :meth:`noise`,
+            3: :meth:`vector_noise`).
+
+        Returns
+        -------
+        float
+            The bound that ``normalize=True`` divides by.
+
+        Examples
+        --------
+        >>> from animtools import noise
+        >>> round(noise.NoiseField().bound(3), 6)
+        1.941678
         """
         values = self.values[:components]
         return float(np.max(np.abs(values))) * SPLINE_BOUND ** dims
 
-    def lattice(self, ix, iy, iz, it=None, component=0):
-        """The lattice value at integer points (B.6.1 ``lattice``), with floor-wrapped indices."""
+    def lattice(self, ix: npt.ArrayLike, iy: npt.ArrayLike, iz: npt.ArrayLike, it: npt.ArrayLike | None = None,
+                component: int = 0) -> np.ndarray:
+        """The lattice value at integer points (B.6.1 ``lattice``), with floor-wrapped indices.
+
+        Parameters
+        ----------
+        ix, iy, iz : (...) array_like of int
+            Lattice coordinates, broadcast together; any integers (they wrap
+            modulo 256).
+        it : (...) array_like of int, optional
+            The time lattice coordinate of time-extended noise.
+        component : int, optional
+            Which value table (0, 1 or 2).
+
+        Returns
+        -------
+        (...) ndarray
+            ``values[component][INDEX(ix, iy, iz)]``.
+
+        Examples
+        --------
+        Noise passes through the lattice values at integer points:
+
+        >>> from animtools import noise
+        >>> field = noise.NoiseField()
+        >>> float(field.lattice(1, 2, 3)) == float(field.noise([1.0, 2.0, 3.0]))
+        True
+        """
         h = 0 if it is None else self.permutation[np.asarray(it, dtype=np.int64) & TABMASK]
         p = self.permutation
         index = p[(np.asarray(ix, dtype=np.int64) + p[(np.asarray(iy, dtype=np.int64)
@@ -520,58 +712,184 @@ class NoiseField:
 
     # ----- public evaluation -------------------------------------------------
 
-    def noise(self, points, dtype=np.float64, period=None, normalize=False):
+    def noise(self, points: npt.ArrayLike, dtype: npt.DTypeLike = np.float64,
+              period: int | Sequence[int | None] | None = None, normalize: bool = False) -> np.ndarray:
         """Value noise (B.6.1) at points (..., 3), or time-extended at (..., 4) = (x, y, z, t).
 
-        ``period``: None (the natural period 256), or a positive int of
-        lattice cells per axis (one for all axes, or one per axis, None
-        entries leaving an axis alone): the lattice indices wrap modulo it, so
-        the field repeats with that period.  ``normalize`` divides by
-        :meth:`bound`, so the result lies in [-1, 1].  Returns (...).
+        Parameters
+        ----------
+        points : (..., 3) or (..., 4) array_like
+            Points in lattice units; finite, and within 2^31 cells.
+        dtype : {numpy.float64, numpy.float32}, optional
+            The arithmetic and result type; float32 is about twice as fast.
+        period : int or sequence of int or None, optional
+            None (the natural period 256), or a positive int of lattice
+            cells per axis (one for all axes, or one per axis, None entries
+            leaving an axis alone): the lattice indices wrap modulo it, so
+            the field repeats with that period.
+        normalize : bool, optional
+            Divide by :meth:`bound`, so the result lies in [-1, 1].
+
+        Returns
+        -------
+        (...) ndarray
+            The noise at each point (a 0-d array for one point).
+
+        Raises
+        ------
+        InvalidInputError
+            If the points are not (..., 3|4), not finite or too large, or
+            ``dtype`` or ``period`` is invalid.
+
+        Examples
+        --------
+        >>> from animtools import noise
+        >>> field = noise.NoiseField()
+        >>> field.noise([[0.5, 0.25, 0.125], [1.5, 2.5, 3.5]]).round(6).tolist()
+        [-0.696031, 0.210569]
+        >>> round(float(field.noise([4.3, 0.2, -3.9], period=4)), 6)
+        -0.584034
         """
         return self._evaluate(points, [1.0], [1.0], False, 1, dtype, period, normalize)
 
-    def vector_noise(self, points, dtype=np.float64, period=None, normalize=False):
+    def vector_noise(self, points: npt.ArrayLike, dtype: npt.DTypeLike = np.float64,
+                     period: int | Sequence[int | None] | None = None, normalize: bool = False) -> np.ndarray:
         """Three decorrelated noise components at points (..., 3|4) -> (..., 3), for displacement.
 
         The components share the hash chain and use three independent value
         tables (consecutive draws of the seed's generator); component 0 is
         :meth:`noise`.
+
+        Parameters
+        ----------
+        points : (..., 3) or (..., 4) array_like
+            Points in lattice units, as for :meth:`noise`.
+        dtype : {numpy.float64, numpy.float32}, optional
+            The arithmetic and result type.
+        period : int or sequence of int or None, optional
+            Lattice period per axis, as for :meth:`noise`.
+        normalize : bool, optional
+            Divide by :meth:`bound` of the three tables, into [-1, 1].
+
+        Returns
+        -------
+        (..., 3) ndarray
+            The three components at each point.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from animtools import noise
+        >>> np.round(noise.NoiseField().vector_noise([0.5, 0.25, 0.125]), 6).tolist()
+        [-0.696031, 0.064215, -0.376326]
         """
         return self._evaluate(points, [1.0], [1.0], False, 3, dtype, period, normalize)
 
-    def turbulence(self, points, min_frequency=1.0, max_frequency=64.0, dtype=np.float64, period=None,
-                   normalize=False, components=1):
+    def turbulence(self, points: npt.ArrayLike, min_frequency: float = 1.0, max_frequency: float = 64.0,
+                   dtype: npt.DTypeLike = np.float64, period: int | Sequence[int | None] | None = None,
+                   normalize: bool = False, components: int = 1) -> np.ndarray:
         """B.6.2: sum of |noise(p f)| / f for f = min_frequency, 2 min_frequency, ... < max_frequency.
 
-        The book's MINFREQ and MAXFREQ are the parameters; the defaults give
-        six octaves (f = 1 ... 32).  ``normalize`` divides by the bound times
-        sum 1/f, mapping into [0, 1].  ``components=3`` gives vector turbulence.
+        Parameters
+        ----------
+        points : (..., 3) or (..., 4) array_like
+            Points in lattice units, as for :meth:`noise`.
+        min_frequency, max_frequency : float, optional
+            The book's MINFREQ and MAXFREQ; the defaults give six octaves
+            (f = 1 ... 32), see :func:`turbulence_octaves`.
+        dtype : {numpy.float64, numpy.float32}, optional
+            The arithmetic and result type.
+        period : int or sequence of int or None, optional
+            Lattice period per axis, applied to every octave's lattice.
+        normalize : bool, optional
+            Divide by the bound times sum 1/f, mapping into [0, 1].
+        components : {1, 3}, optional
+            3 gives vector turbulence.
+
+        Returns
+        -------
+        (...) or (..., 3) ndarray
+            The turbulence at each point.
+
+        Examples
+        --------
+        >>> from animtools import noise
+        >>> round(float(noise.NoiseField().turbulence([0.5, 0.25, 0.125], normalize=True)), 6)
+        0.343438
         """
         frequencies, amplitudes = turbulence_octaves(min_frequency, max_frequency)
         return self._evaluate(points, frequencies, amplitudes, True, components, dtype, period, normalize)
 
-    def fractal(self, points, octaves=6, lacunarity=2.0, gain=0.5, frequency=1.0, dtype=np.float64, period=None,
-                normalize=False, absolute=False, components=1):
+    def fractal(self, points: npt.ArrayLike, octaves: int = 6, lacunarity: float = 2.0, gain: float = 0.5,
+                frequency: float = 1.0, dtype: npt.DTypeLike = np.float64,
+                period: int | Sequence[int | None] | None = None, normalize: bool = False,
+                absolute: bool = False, components: int = 1) -> np.ndarray:
         """Fractal sum sum_o gain^o noise(p frequency lacunarity^o) (fBm), o = 0 .. octaves-1.
 
-        ``absolute`` sums |noise| instead (turbulence with free parameters).
-        ``normalize`` divides by the bound times sum gain^o: the result then
-        lies in [-1, 1] ([0, 1] with ``absolute``).  A ``period`` applies to
-        the lattice of every octave (so only integer frequencies keep it).
+        Parameters
+        ----------
+        points : (..., 3) or (..., 4) array_like
+            Points in lattice units, as for :meth:`noise`.
+        octaves, lacunarity, gain, frequency : optional
+            The octaves of :func:`fractal_octaves`.
+        dtype : {numpy.float64, numpy.float32}, optional
+            The arithmetic and result type.
+        period : int or sequence of int or None, optional
+            Applies to the lattice of every octave (so only integer
+            frequencies keep it).
+        normalize : bool, optional
+            Divide by the bound times sum gain^o: the result then lies in
+            [-1, 1] ([0, 1] with ``absolute``).
+        absolute : bool, optional
+            Sum |noise| instead (turbulence with free parameters).
+        components : {1, 3}, optional
+            3 gives a vector fractal.
+
+        Returns
+        -------
+        (...) or (..., 3) ndarray
+            The fractal sum at each point.
+
+        Examples
+        --------
+        >>> from animtools import noise
+        >>> round(float(noise.NoiseField().fractal([0.5, 0.25, 0.125], octaves=4)), 6)
+        -1.099708
         """
         frequencies, amplitudes = fractal_octaves(octaves, lacunarity, gain, frequency)
         return self._evaluate(points, frequencies, amplitudes, absolute, components, dtype, period, normalize)
 
     # ----- animation --------------------------------------------------------
 
-    def time_rates(self, octaves=4, lacunarity=2.0, gain=0.5, frequency=1.0, speed=0.05, loop_period=None):
+    def time_rates(self, octaves: int = 4, lacunarity: float = 2.0, gain: float = 0.5, frequency: float = 1.0,
+                   speed: float = 0.05,
+                   loop_period: float | None = None) -> list[tuple[float, float, float, int | None]]:
         """Per octave: (spatial frequency, amplitude, time cells per frame, time period or None).
 
         Without a loop octave o advances ``speed * f_o`` time cells per frame
         (``speed`` is in cells per frame at frequency 1).  With
         ``loop_period`` P frames it advances T_o / P cells per frame, T_o from
         :func:`loop_time_periods`, and its time lattice wraps every T_o cells.
+
+        Parameters
+        ----------
+        octaves, lacunarity, gain, frequency : optional
+            The octaves of :func:`fractal_octaves`.
+        speed : float, optional
+            Time cells per frame at frequency 1, at least 0.
+        loop_period : float, optional
+            Frames per loop, positive; None for no loop.
+
+        Returns
+        -------
+        list of tuple
+            ``(frequency, amplitude, cells per frame, period)`` per octave.
+
+        Examples
+        --------
+        >>> from animtools import noise
+        >>> noise.NoiseField().time_rates(octaves=2, speed=0.5)
+        [(1.0, 1.0, 0.5, None), (2.0, 0.5, 1.0, None)]
         """
         frequencies, amplitudes = fractal_octaves(octaves, lacunarity, gain, frequency)
         if not math.isfinite(speed) or speed < 0:
@@ -583,21 +901,48 @@ class NoiseField:
         periods = loop_time_periods(loop_period, speed, frequencies)
         return [(f, a, T / loop_period, T) for f, a, T in zip(frequencies, amplitudes, periods)]
 
-    def time_coordinates(self, frames, rates, frame_start=0.0, loop_period=None):
+    def time_coordinates(self, frames: npt.ArrayLike, rates: Sequence[tuple], frame_start: float = 0.0,
+                         loop_period: float | None = None) -> np.ndarray:
         """Time-lattice coordinate of each frame for each octave: array (octaves, frames).
 
         With a loop the frame is first reduced modulo ``loop_period`` (exact in
         floating point), so frame_start and frame_start + P give the same
         coordinate bit for bit at every octave.
+
+        Parameters
+        ----------
+        frames : (frames,) array_like
+            Frame numbers.
+        rates : sequence of tuple
+            The octaves of :meth:`time_rates`.
+        frame_start : float, optional
+            The frame at time coordinate 0.
+        loop_period : float, optional
+            Frames per loop; None for no loop.
+
+        Returns
+        -------
+        (octaves, frames) ndarray
+            The time coordinate of each octave at each frame.
+
+        Examples
+        --------
+        >>> from animtools import noise
+        >>> field = noise.NoiseField()
+        >>> rates = field.time_rates(octaves=2, speed=0.5)
+        >>> field.time_coordinates([0, 1, 2], rates).tolist()
+        [[0.0, 0.5, 1.0], [0.0, 1.0, 2.0]]
         """
         frames = as_float_array(frames, "frames").reshape(-1) - float(frame_start)
         if loop_period is not None:
             frames = np.mod(frames, float(loop_period))
         return np.array([frames * rate[2] for rate in rates]).reshape(len(rates), -1)
 
-    def over_time(self, points, frames, octaves=4, lacunarity=2.0, gain=0.5, frequency=1.0, speed=0.05,
-                  loop_period=None, frame_start=0.0, absolute=False, components=1, dtype=np.float64,
-                  normalize=True):
+    def over_time(self, points: npt.ArrayLike, frames: npt.ArrayLike, octaves: int = 4, lacunarity: float = 2.0,
+                  gain: float = 0.5, frequency: float = 1.0, speed: float = 0.05, loop_period: float | None = None,
+                  frame_start: float = 0.0, absolute: bool = False, components: int = 1,
+                  dtype: npt.DTypeLike = np.float64,
+                  normalize: bool = True) -> Iterator[tuple[float, np.ndarray]]:
         """Yield (frame, values) for each frame: animated fractal noise of fixed points.
 
         values[...] = sum_o gain^o N4(p f_o, tau_o(frame)) (|N4| with
@@ -611,8 +956,50 @@ class NoiseField:
         The spatial part is computed once per time-lattice slice and octave
         and kept while the frames need it, so each frame costs a 1-D spline
         over four cached slices per octave; frames in increasing order use
-        the cache best.  Values are (points.shape[:-1]) or (..., 3) for
-        ``components=3``; each yielded array is new.
+        the cache best.
+
+        Parameters
+        ----------
+        points : (..., 3) array_like
+            Fixed points in lattice units.
+        frames : (frames,) array_like
+            Frame numbers, in any order.
+        octaves, lacunarity, gain, frequency : optional
+            The octaves of :func:`fractal_octaves`.
+        speed, loop_period : optional
+            The time rates of :meth:`time_rates`.
+        frame_start : float, optional
+            The frame at time coordinate 0 (and where a loop starts).
+        absolute : bool, optional
+            Sum |N4| (turbulence) instead of N4.
+        components : {1, 3}, optional
+            3 gives three decorrelated components.
+        dtype : {numpy.float64, numpy.float32}, optional
+            The arithmetic and result type.
+        normalize : bool, optional
+            Divide by the 4-D bound times sum gain^o.
+
+        Yields
+        ------
+        frame : float
+            The frame number.
+        values : (...) or (..., 3) ndarray
+            The noise of every point at that frame (``points.shape[:-1]``,
+            plus 3 for ``components=3``); each yielded array is new.
+
+        Raises
+        ------
+        InvalidInputError
+            If an argument is invalid or the coordinates leave 2^31 lattice
+            cells; raised when the first frame is asked for.
+
+        Examples
+        --------
+        >>> from animtools import noise
+        >>> for frame, values in noise.NoiseField().over_time([[0.3, 0.2, 0.1]], [0, 1], octaves=2):
+        ...     print(frame, values.round(6).tolist())
+        0.0 [0.191736]
+        1.0 [0.179915]
         """
         dtype = _check_dtype(dtype)
         points = as_float_array(points, "points", trailing=(3,))
@@ -636,21 +1023,9 @@ class NoiseField:
         for index, frame in enumerate(frame_values):
             total = None
             for o, (f, a, _, period) in enumerate(rates):
-                tau = float(taus[o, index])
-                cell = math.floor(tau)
-                weights = catmull_rom_weights(np.array(tau - cell)).astype(dtype)
-                needed = [(cell + l - 1) % period if period is not None else cell + l - 1 for l in range(4)]
-                cache = caches[o]
-                for key in list(cache):
-                    if key not in needed:
-                        del cache[key]
-                for l, key in enumerate(needed):
-                    if key not in cache:
-                        cache[key] = self._slice(flat, f, key, components, dtype, workspace)
-                    if l == 0:
-                        value = np.multiply(cache[key], weights[l], out=value if total is not None else None)
-                    else:
-                        value += np.multiply(cache[key], weights[l], out=term)
+                # The first octave's value becomes the frame's total, so it needs a new array.
+                value = self._octave_at(flat, f, float(taus[o, index]), period, caches[o], components, dtype,
+                                        workspace, value if total is not None else None, term)
                 if absolute:
                     np.abs(value, out=value)
                 if a != 1.0:
@@ -663,8 +1038,55 @@ class NoiseField:
                 total *= scale
             yield float(frame), total.reshape(shape)
 
-    def animate(self, points, frames, **options):
-        """All frames of :meth:`over_time` stacked: array (frames, ...)."""
+    def _octave_at(self, flat, frequency, tau, period, cache, components, dtype, workspace, out, term):
+        """One octave of N4 at time coordinate ``tau``: B.6.1's spline in t over four cached 3-D slices.
+
+        ``cache`` maps time-lattice indices to their slices; slices no longer
+        needed are dropped, missing ones computed.  The result is written
+        into ``out`` (a new array when None), ``term`` is scratch.
+        """
+        cell = math.floor(tau)
+        weights = catmull_rom_weights(np.array(tau - cell)).astype(dtype)
+        needed = [(cell + l - 1) % period if period is not None else cell + l - 1 for l in range(4)]
+        for key in list(cache):
+            if key not in needed:
+                del cache[key]
+        for l, key in enumerate(needed):
+            if key not in cache:
+                cache[key] = self._slice(flat, frequency, key, components, dtype, workspace)
+            if l == 0:
+                out = np.multiply(cache[key], weights[l], out=out)
+            else:
+                out += np.multiply(cache[key], weights[l], out=term)
+        return out
+
+    def animate(self, points: npt.ArrayLike, frames: npt.ArrayLike, **options: object) -> np.ndarray:
+        """All frames of :meth:`over_time` stacked: array (frames, ...).
+
+        Parameters
+        ----------
+        points : (..., 3) array_like
+            Fixed points in lattice units.
+        frames : (frames,) array_like
+            Frame numbers.
+        **options
+            The keyword arguments of :meth:`over_time`.
+
+        Returns
+        -------
+        (frames, ...) ndarray
+            The values of each frame.
+
+        Examples
+        --------
+        A loop of 48 frames ends where it starts:
+
+        >>> from animtools import noise
+        >>> field = noise.NoiseField()
+        >>> values = field.animate([[0.3, 0.3, 0.3]], [0, 1, 48], octaves=2, loop_period=48)
+        >>> values.shape, bool(values[0, 0] == values[2, 0])
+        ((3, 1), True)
+        """
         return np.stack([values for _, values in self.over_time(points, frames, **options)])
 
     def _slice(self, flat, frequency, time_index, components, dtype, workspace):
@@ -686,8 +1108,29 @@ class NoiseField:
 _FIELDS = {}
 
 
-def field(seed=DEFAULT_SEED, permutation="book"):
-    """The :class:`NoiseField` of a seed, built once and cached."""
+def field(seed: int | str = DEFAULT_SEED, permutation: str = "book") -> NoiseField:
+    """The :class:`NoiseField` of a seed, built once and cached.
+
+    The cache holds up to 65 fields and is emptied by :func:`release`.
+
+    Parameters
+    ----------
+    seed : int or str, optional
+        The field's seed, as for :class:`NoiseField`.
+    permutation : str, optional
+        ``"book"`` or ``"seeded"``, as for :class:`NoiseField`.
+
+    Returns
+    -------
+    NoiseField
+        The same object for the same seed and permutation.
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> noise.field(7) is noise.field(7)
+    True
+    """
     key = (integer_seed(seed), permutation)
     if key not in _FIELDS:
         if len(_FIELDS) > 64:
@@ -696,25 +1139,180 @@ def field(seed=DEFAULT_SEED, permutation="book"):
     return _FIELDS[key]
 
 
-def noise(points, seed=DEFAULT_SEED, dtype=np.float64, period=None, normalize=False):
-    """Value noise (B.6.1) of ``field(seed)`` at points (..., 3) or (..., 4); see :meth:`NoiseField.noise`."""
+def noise(points: npt.ArrayLike, seed: int | str = DEFAULT_SEED, dtype: npt.DTypeLike = np.float64,
+          period: int | Sequence[int | None] | None = None, normalize: bool = False) -> np.ndarray:
+    """Value noise (B.6.1) of ``field(seed)`` at points (..., 3) or (..., 4).
+
+    Peachey's value noise: lattice values hashed by the permutation and
+    interpolated by the Catmull-Rom spline over the 4 x 4 x 4 points around
+    each point; see :meth:`NoiseField.noise`.
+
+    Parameters
+    ----------
+    points : (..., 3) or (..., 4) array_like
+        Points in lattice units, ``(x, y, z)`` or ``(x, y, z, t)``.
+    seed : int or str, optional
+        Names the field (see :func:`field`).
+    dtype : {numpy.float64, numpy.float32}, optional
+        The arithmetic and result type.
+    period : int or sequence of int or None, optional
+        Lattice cells per axis after which the field repeats.
+    normalize : bool, optional
+        Divide by the proved bound, into [-1, 1].
+
+    Returns
+    -------
+    (...) ndarray
+        The noise at each point.
+
+    Raises
+    ------
+    InvalidInputError
+        If the points are not (..., 3|4), not finite or beyond 2^31 cells,
+        or the seed, ``dtype`` or ``period`` is invalid.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import noise
+    >>> round(float(noise.noise([0.5, 0.25, 0.125])), 6)
+    -0.696031
+    >>> noise.noise([[0.5, 0.25, 0.125], [1.5, 2.5, 3.5]], dtype=np.float32).dtype.name
+    'float32'
+    """
     return field(seed).noise(points, dtype=dtype, period=period, normalize=normalize)
 
 
-def vector_noise(points, seed=DEFAULT_SEED, dtype=np.float64, period=None, normalize=False):
-    """Three decorrelated noise components (..., 3); see :meth:`NoiseField.vector_noise`."""
+def vector_noise(points: npt.ArrayLike, seed: int | str = DEFAULT_SEED, dtype: npt.DTypeLike = np.float64,
+                 period: int | Sequence[int | None] | None = None, normalize: bool = False) -> np.ndarray:
+    """Three decorrelated noise components (..., 3) of ``field(seed)``; see :meth:`NoiseField.vector_noise`.
+
+    Parameters
+    ----------
+    points : (..., 3) or (..., 4) array_like
+        Points in lattice units.
+    seed : int or str, optional
+        Names the field (see :func:`field`).
+    dtype : {numpy.float64, numpy.float32}, optional
+        The arithmetic and result type.
+    period : int or sequence of int or None, optional
+        Lattice cells per axis after which the field repeats.
+    normalize : bool, optional
+        Divide by the proved bound, into [-1, 1].
+
+    Returns
+    -------
+    (..., 3) ndarray
+        Three components per point; the first is :func:`noise`.
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> v = noise.vector_noise([[0.5, 0.25, 0.125]])
+    >>> v.shape, bool(v[0, 0] == noise.noise([0.5, 0.25, 0.125]))
+    ((1, 3), True)
+    """
     return field(seed).vector_noise(points, dtype=dtype, period=period, normalize=normalize)
 
 
-def turbulence(points, min_frequency=1.0, max_frequency=64.0, seed=DEFAULT_SEED, dtype=np.float64, period=None,
-               normalize=False, components=1):
-    """B.6.2 turbulence with MINFREQ/MAXFREQ as parameters; see :meth:`NoiseField.turbulence`."""
+def turbulence(points: npt.ArrayLike, min_frequency: float = 1.0, max_frequency: float = 64.0,
+               seed: int | str = DEFAULT_SEED, dtype: npt.DTypeLike = np.float64, period: int | Sequence[int | None] | None = None,
+               normalize: bool = False, components: int = 1) -> np.ndarray:
+    """B.6.2 turbulence with MINFREQ/MAXFREQ as parameters: sum of |noise(p f)| / f.
+
+    f = min_frequency, 2 min_frequency, ... < max_frequency; see
+    :meth:`NoiseField.turbulence`.
+
+    Parameters
+    ----------
+    points : (..., 3) or (..., 4) array_like
+        Points in lattice units.
+    min_frequency, max_frequency : float, optional
+        The book's MINFREQ and MAXFREQ (by default six octaves, f = 1 ... 32).
+    seed : int or str, optional
+        Names the field (see :func:`field`).
+    dtype : {numpy.float64, numpy.float32}, optional
+        The arithmetic and result type.
+    period : int or sequence of int or None, optional
+        Lattice cells per axis after which every octave repeats.
+    normalize : bool, optional
+        Divide by the bound times sum 1/f, into [0, 1].
+    components : {1, 3}, optional
+        3 gives vector turbulence.
+
+    Returns
+    -------
+    (...) or (..., 3) ndarray
+        The turbulence at each point, >= 0.
+
+    Raises
+    ------
+    InvalidInputError
+        If the points or options are invalid (see :func:`noise`,
+        :func:`turbulence_octaves`).
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> round(float(noise.turbulence([0.5, 0.25, 0.125], normalize=True)), 6)
+    0.343438
+    """
     return field(seed).turbulence(points, min_frequency, max_frequency, dtype=dtype, period=period,
                                   normalize=normalize, components=components)
 
 
-def fractal(points, octaves=6, lacunarity=2.0, gain=0.5, frequency=1.0, seed=DEFAULT_SEED, dtype=np.float64,
-            period=None, normalize=False, absolute=False, components=1):
-    """Fractal (fBm) sum of noise octaves; see :meth:`NoiseField.fractal`."""
+def fractal(points: npt.ArrayLike, octaves: int = 6, lacunarity: float = 2.0, gain: float = 0.5,
+            frequency: float = 1.0, seed: int | str = DEFAULT_SEED, dtype: npt.DTypeLike = np.float64,
+            period: int | Sequence[int | None] | None = None, normalize: bool = False, absolute: bool = False,
+            components: int = 1) -> np.ndarray:
+    """Fractal (fBm) sum of noise octaves: sum_o gain^o noise(p frequency lacunarity^o).
+
+    See :meth:`NoiseField.fractal` and :func:`fractal_octaves`.
+
+    Parameters
+    ----------
+    points : (..., 3) or (..., 4) array_like
+        Points in lattice units.
+    octaves : int, optional
+        The number of octaves, at least 1.
+    lacunarity, gain : float, optional
+        The frequency and amplitude ratios of consecutive octaves.
+    frequency : float, optional
+        The frequency of the first octave.
+    seed : int or str, optional
+        Names the field (see :func:`field`).
+    dtype : {numpy.float64, numpy.float32}, optional
+        The arithmetic and result type.
+    period : int or sequence of int or None, optional
+        Lattice cells per axis after which every octave's lattice repeats.
+    normalize : bool, optional
+        Divide by the bound times sum gain^o, into [-1, 1] ([0, 1] with
+        ``absolute``).
+    absolute : bool, optional
+        Sum |noise| instead.
+    components : {1, 3}, optional
+        3 gives a vector fractal.
+
+    Returns
+    -------
+    (...) or (..., 3) ndarray
+        The fractal sum at each point.
+
+    Raises
+    ------
+    InvalidInputError
+        If the points or options are invalid (see :func:`noise`,
+        :func:`fractal_octaves`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import noise
+    >>> points = np.random.default_rng(0).uniform(-9, 9, (1000, 3))
+    >>> bool(np.all(np.abs(noise.fractal(points, normalize=True)) <= 1))
+    True
+    >>> round(float(noise.fractal([0.5, 0.25, 0.125], octaves=4)), 6)
+    -1.099708
+    """
     return field(seed).fractal(points, octaves, lacunarity, gain, frequency, dtype=dtype, period=period,
                                normalize=normalize, absolute=absolute, components=components)

@@ -25,6 +25,8 @@ keeps every intermediate of the initialisation within 0..10^9 (a 32-bit
 integer), as the book intended.
 """
 
+from collections.abc import MutableSequence
+
 import numpy as np
 
 from ..errors import InvalidInputError
@@ -44,16 +46,62 @@ _FNV_PRIME = 0x100000001B3
 _MAX_SEED_DIGITS = 85
 
 
-def string_seed(text):
-    """The integer seed a string names: 64-bit FNV-1a over its UTF-8 bytes."""
+def string_seed(text: str) -> int:
+    """The integer seed a string names: 64-bit FNV-1a over its UTF-8 bytes.
+
+    Unlike Python's ``hash``, which is salted per process, the result is
+    the same in every session and on every machine.
+
+    Parameters
+    ----------
+    text : str
+        Any text (other objects are converted by ``str``).
+
+    Returns
+    -------
+    int
+        A seed in 0 .. 2^64 - 1.
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> noise.string_seed("hello")
+    11831194018420276491
+    >>> noise.string_seed("")  # the FNV offset basis
+    14695981039346656037
+    """
     value = _FNV_OFFSET
     for byte in str(text).encode("utf-8"):
         value = ((value ^ byte) * _FNV_PRIME) & 0xFFFFFFFFFFFFFFFF
     return value
 
 
-def integer_seed(seed):
-    """The non-negative integer a seed (int or str) stands for."""
+def integer_seed(seed: int | str) -> int:
+    """The non-negative integer a seed (int or str) stands for.
+
+    Parameters
+    ----------
+    seed : int or str
+        An int in 0 .. 10^85 - 1 (returned as it is) or a str (hashed by
+        :func:`string_seed`).
+
+    Returns
+    -------
+    int
+        The seed as a Python int.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``seed`` is a bool, a float or another type, negative, or has
+        more than 85 digits.
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> noise.integer_seed(42), noise.integer_seed("hello")
+    (42, 11831194018420276491)
+    """
     if isinstance(seed, str):
         return string_seed(seed)
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
@@ -67,15 +115,45 @@ def integer_seed(seed):
 class RandomNumbers:
     """B.6.3's generator: ``next()`` returns integers in 0..999999999.
 
-    ``RandomNumbers(seed)`` with an int or a str; the same seed gives the
-    same sequence everywhere.  Not for cryptography.
+    The same seed gives the same sequence everywhere.  The object is also
+    an endless iterator over the numbers.  Not for cryptography.
+
+    Parameters
+    ----------
+    seed : int or str, optional
+        An int >= 0 or a str (hashed by :func:`string_seed`).
+
+    Raises
+    ------
+    InvalidInputError
+        If the seed is not a valid int or str (see :func:`integer_seed`).
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> generator = noise.RandomNumbers(665)
+    >>> [generator.next() for _ in range(3)]
+    [513031735, 518321558, 842528687]
+    >>> generator.seed(665).integers(3).tolist()
+    [513031735, 518321558, 842528687]
     """
 
-    def __init__(self, seed=0):
+    def __init__(self, seed: int | str = 0) -> None:
         self.seed(seed)
 
-    def seed(self, seed):
-        """Re-seed (``init_rand``): an int >= 0 or a str (hashed by FNV-1a)."""
+    def seed(self, seed: int | str) -> "RandomNumbers":
+        """Re-seed (``init_rand``): an int >= 0 or a str (hashed by FNV-1a).
+
+        Parameters
+        ----------
+        seed : int or str
+            The new seed.
+
+        Returns
+        -------
+        RandomNumbers
+            The generator itself, restarted.
+        """
         self.seed_value = integer_seed(seed)
         buf = ("aEbFcGdHeI" + str(self.seed_value)).ljust(98, "0").encode("ascii")
         r = [0] * 101
@@ -96,8 +174,14 @@ class RandomNumbers:
         self._r = r
         return self
 
-    def next(self):
-        """The next number in 0..999999999 (the listing's ``rand``)."""
+    def next(self) -> int:
+        """The next number in 0..999999999 (the listing's ``rand``).
+
+        Returns
+        -------
+        int
+            The next number of the sequence.
+        """
         r = self._r
         i, j = r[98], r[99]
         t = r[i] - r[j]
@@ -122,29 +206,89 @@ class RandomNumbers:
     def __iter__(self):
         return self
 
-    def integers(self, count):
-        """The next ``count`` numbers as an int64 array."""
+    def integers(self, count: int) -> np.ndarray:
+        """The next ``count`` numbers as an int64 array.
+
+        Parameters
+        ----------
+        count : int
+            How many numbers.
+
+        Returns
+        -------
+        (count,) ndarray of int64
+            The numbers, in 0..999999999.
+        """
         return np.array([self.next() for _ in range(int(count))], dtype=np.int64)
 
-    def uniform(self, count=None):
-        """Floats in [0, 1): next() / 10^9 (one float, or an array of ``count``)."""
+    def uniform(self, count: int | None = None) -> float | np.ndarray:
+        """Floats in [0, 1): next() / 10^9 (one float, or an array of ``count``).
+
+        Parameters
+        ----------
+        count : int, optional
+            How many numbers; None for one float.
+
+        Returns
+        -------
+        float or (count,) ndarray
+            The uniform numbers.
+
+        Examples
+        --------
+        >>> from animtools import noise
+        >>> noise.RandomNumbers(665).uniform(2).tolist()
+        [0.513031735, 0.518321558]
+        """
         if count is None:
             return self.next() / MODULUS
         return self.integers(count) / MODULUS
 
-    def rand_int(self, low, high):
+    def rand_int(self, low: int, high: int) -> int:
         """An integer in low..high inclusive (the listing's ``rand_int``).
 
         ``low + next() % (high - low + 1)``, as in the book: the modulo bias is
         below (high - low + 1) / 10^9.
+
+        Parameters
+        ----------
+        low, high : int
+            The range, both ends included; at most 10^9 values.
+
+        Returns
+        -------
+        int
+            A number in ``low .. high``.
+
+        Raises
+        ------
+        InvalidInputError
+            If ``high < low`` or the range holds more than 10^9 values.
         """
         span = int(high) - int(low) + 1
         if span < 1 or span > MODULUS:
             raise InvalidInputError(f"rand_int needs low <= high with at most 10^9 values, got {low}..{high}")
         return int(low) + self.next() % span
 
-    def permutation(self, n):
-        """A reproducible permutation of 0..n-1 (Fisher-Yates with rand_int)."""
+    def permutation(self, n: int) -> np.ndarray:
+        """A reproducible permutation of 0..n-1 (Fisher-Yates with rand_int).
+
+        Parameters
+        ----------
+        n : int
+            The length, at least 0.
+
+        Returns
+        -------
+        (n,) ndarray of int64
+            0 .. n - 1 in shuffled order.
+
+        Examples
+        --------
+        >>> from animtools import noise
+        >>> noise.RandomNumbers(665).permutation(5).tolist()
+        [4, 1, 3, 2, 0]
+        """
         n = int(n)
         if n < 0:
             raise InvalidInputError(f"permutation length must be >= 0, got {n}")
@@ -152,8 +296,19 @@ class RandomNumbers:
         self.shuffle(items)
         return np.array(items, dtype=np.int64)
 
-    def shuffle(self, items):
-        """Shuffle a list in place, reproducibly (Fisher-Yates, from the end)."""
+    def shuffle(self, items: MutableSequence) -> MutableSequence:
+        """Shuffle a list in place, reproducibly (Fisher-Yates, from the end).
+
+        Parameters
+        ----------
+        items : mutable sequence
+            The list to shuffle.
+
+        Returns
+        -------
+        mutable sequence
+            ``items`` itself.
+        """
         for i in range(len(items) - 1, 0, -1):
             j = self.rand_int(0, i)
             items[i], items[j] = items[j], items[i]

@@ -12,9 +12,11 @@ is chosen by backtracking until the Armijo sufficient-decrease condition
 holds, which keeps all three unconstrained methods monotone.
 """
 
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import as_float_array, describe
 from ..errors import InvalidInputError, SingularMatrixError
@@ -33,8 +35,31 @@ __all__ = [
 class OptimizeResult(NamedTuple):
     """Outcome of an unconstrained minimisation.
 
-    ``converged`` is True when the gradient norm fell to the tolerance (or
-    the iterate stopped moving at the limit of float64 precision).
+    Returned by :func:`gradient_descent`, :func:`conjugate_gradient` and
+    :func:`newton`.
+
+    Attributes
+    ----------
+    x : (n,) ndarray
+        The last iterate, the minimum when converged.
+    value : float
+        ``f(x)``.
+    iterations : int
+        The number of iterations taken.
+    converged : bool
+        True when the gradient norm fell to the tolerance (or the iterate
+        stopped moving at the limit of float64 precision with a gradient
+        that is tiny relative to ``f``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import optimize
+    >>> f = lambda x: (x[0] - 1.0) ** 2 + 2.0 * (x[1] + 2.0) ** 2
+    >>> grad = lambda x: np.array([2.0 * (x[0] - 1.0), 4.0 * (x[1] + 2.0)])
+    >>> result = optimize.gradient_descent(f, grad, [0.0, 0.0])
+    >>> result.value, bool(result.converged)
+    (0.0, True)
     """
 
     x: np.ndarray
@@ -44,7 +69,34 @@ class OptimizeResult(NamedTuple):
 
 
 class ConstrainedResult(NamedTuple):
-    """Outcome of :func:`lagrange_equality`; ``multipliers`` are the lambdas of Eq. B.169."""
+    """Outcome of :func:`lagrange_equality`.
+
+    Attributes
+    ----------
+    x : (n,) ndarray
+        The last iterate, the constrained minimum when converged.
+    value : float
+        ``f(x)``.
+    iterations : int
+        The number of Newton steps taken.
+    converged : bool
+        True when both the stationarity and the constraint residual are
+        within the tolerance.
+    multipliers : (k,) ndarray
+        The Lagrange multipliers, the lambdas of Eq. B.169.
+
+    Examples
+    --------
+    Minimise ``x^2 + y^2`` on the line ``x + y = 1``:
+
+    >>> import numpy as np
+    >>> from animtools import optimize
+    >>> result = optimize.lagrange_equality(
+    ...     lambda x: x @ x, lambda x: 2 * x, lambda x: 2 * np.eye(2),
+    ...     lambda x: [x[0] + x[1] - 1.0], lambda x: [[1.0, 1.0]], [0.0, 0.0])
+    >>> result.x.tolist(), result.multipliers.tolist(), bool(result.converged)
+    ([0.5, 0.5], [-1.0], True)
+    """
 
     x: np.ndarray
     value: float
@@ -120,12 +172,48 @@ def _finite_start(f, grad, x):
     return fx, g
 
 
-def gradient_descent(f, grad, x0, tolerance=1e-8, max_iterations=100000):
+def gradient_descent(f: Callable[[np.ndarray], float], grad: Callable[[np.ndarray], npt.ArrayLike],
+                     x0: npt.ArrayLike, tolerance: float = 1e-8, max_iterations: int = 100000) -> OptimizeResult:
     """Steepest descent ``x_n = x_{n-1} - t grad f(x_{n-1})`` (B.9.2) with backtracking.
 
-    The trial step starts at twice the last accepted one, so the step size
-    adapts to the local curvature instead of restarting at 1 every time.
-    Converges when ``|grad f| <= tolerance``.
+    The step ``t`` is halved until the Armijo condition holds; the trial
+    step starts at twice the last accepted one, so the step size adapts to
+    the local curvature instead of restarting at 1 every time.
+
+    Parameters
+    ----------
+    f : callable
+        The objective, ``f(x) -> float`` for an (n,) array ``x``.
+    grad : callable
+        Its gradient, ``grad(x) -> (n,)``.
+    x0 : (n,) array_like
+        The starting point.
+    tolerance : float, optional
+        Stop when ``|grad f(x)| <= tolerance``; positive.
+    max_iterations : int, optional
+        The most iterations, at least 1.
+
+    Returns
+    -------
+    OptimizeResult
+        The last iterate, its value, the iterations and whether it converged.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``x0`` is not a non-empty vector, ``f`` or ``grad`` return
+        something of the wrong shape or are not finite at ``x0``, or an
+        option is invalid.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import optimize
+    >>> f = lambda x: (x[0] - 1.0) ** 2 + 2.0 * (x[1] + 2.0) ** 2
+    >>> grad = lambda x: np.array([2.0 * (x[0] - 1.0), 4.0 * (x[1] + 2.0)])
+    >>> result = optimize.gradient_descent(f, grad, [0.0, 0.0])
+    >>> np.round(result.x, 6).tolist(), bool(result.converged)
+    ([1.0, -2.0], True)
     """
     tolerance, max_iterations = _check_options(tolerance, max_iterations)
     x = _start(x0)
@@ -144,13 +232,52 @@ def gradient_descent(f, grad, x0, tolerance=1e-8, max_iterations=100000):
     return OptimizeResult(x, fx, max_iterations, bool(np.linalg.norm(g) <= tolerance))
 
 
-def conjugate_gradient(f, grad, x0, tolerance=1e-8, max_iterations=20000, restart=None):
+def conjugate_gradient(f: Callable[[np.ndarray], float], grad: Callable[[np.ndarray], npt.ArrayLike],
+                       x0: npt.ArrayLike, tolerance: float = 1e-8, max_iterations: int = 20000,
+                       restart: int | None = None) -> OptimizeResult:
     """Nonlinear conjugate gradients, Polak-Ribiere+ (B.9.2).
 
     ``beta = max(0, g_n . (g_n - g_{n-1}) / |g_{n-1}|^2)`` and
     ``d_n = -g_n + beta d_{n-1}``; ``beta`` is reset to 0 (a steepest-descent
-    restart) every ``restart`` iterations (default n) and whenever ``d_n``
-    is not a descent direction, which an inexact line search can cause.
+    restart) every ``restart`` iterations and whenever ``d_n`` is not a
+    descent direction, which an inexact line search can cause.
+
+    Parameters
+    ----------
+    f : callable
+        The objective, ``f(x) -> float`` for an (n,) array ``x``.
+    grad : callable
+        Its gradient, ``grad(x) -> (n,)``.
+    x0 : (n,) array_like
+        The starting point.
+    tolerance : float, optional
+        Stop when ``|grad f(x)| <= tolerance``; positive.
+    max_iterations : int, optional
+        The most iterations, at least 1.
+    restart : int, optional
+        Restart with steepest descent every this many iterations (default n).
+
+    Returns
+    -------
+    OptimizeResult
+        The last iterate, its value, the iterations and whether it converged.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``x0`` is not a non-empty vector, ``f`` or ``grad`` return
+        something of the wrong shape or are not finite at ``x0``, or an
+        option is invalid.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import optimize
+    >>> f = lambda x: (x[0] - 1.0) ** 2 + 2.0 * (x[1] + 2.0) ** 2
+    >>> grad = lambda x: np.array([2.0 * (x[0] - 1.0), 4.0 * (x[1] + 2.0)])
+    >>> result = optimize.conjugate_gradient(f, grad, [0.0, 0.0])
+    >>> np.round(result.x, 6).tolist(), bool(result.converged)
+    ([1.0, -2.0], True)
     """
     tolerance, max_iterations = _check_options(tolerance, max_iterations)
     x = _start(x0)
@@ -183,13 +310,57 @@ def conjugate_gradient(f, grad, x0, tolerance=1e-8, max_iterations=20000, restar
     return OptimizeResult(x, fx, max_iterations, bool(np.linalg.norm(g) <= tolerance))
 
 
-def newton(f, grad, hess, x0, tolerance=1e-10, max_iterations=200):
+def newton(f: Callable[[np.ndarray], float], grad: Callable[[np.ndarray], npt.ArrayLike],
+           hess: Callable[[np.ndarray], npt.ArrayLike], x0: npt.ArrayLike, tolerance: float = 1e-10,
+           max_iterations: int = 200) -> OptimizeResult:
     """Damped Newton's method, Eq. B.166 as corrected: ``d = -H^-1 grad f``.
 
     The Newton direction is taken with a backtracking step (full step
     first, so convergence is quadratic near a minimum).  Where H is singular
     or ``d`` is not a descent direction (H not positive definite) the step
     falls back to ``-grad f``.
+
+    Parameters
+    ----------
+    f : callable
+        The objective, ``f(x) -> float`` for an (n,) array ``x``.
+    grad : callable
+        Its gradient, ``grad(x) -> (n,)``.
+    hess : callable
+        Its Hessian, ``hess(x) -> (n, n)``.
+    x0 : (n,) array_like
+        The starting point.
+    tolerance : float, optional
+        Stop when ``|grad f(x)| <= tolerance``; positive.
+    max_iterations : int, optional
+        The most iterations, at least 1.
+
+    Returns
+    -------
+    OptimizeResult
+        The last iterate, its value, the iterations and whether it converged.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``x0`` is not a non-empty vector, ``f``, ``grad`` or ``hess`` return
+        something of the wrong shape or are not finite at ``x0``, or an
+        option is invalid.
+
+    Examples
+    --------
+    Rosenbrock's valley, from the classic start:
+
+    >>> import numpy as np
+    >>> from animtools import optimize
+    >>> f = lambda x: (1 - x[0]) ** 2 + 100 * (x[1] - x[0] ** 2) ** 2
+    >>> grad = lambda x: np.array([-2 * (1 - x[0]) - 400 * x[0] * (x[1] - x[0] ** 2),
+    ...                            200 * (x[1] - x[0] ** 2)])
+    >>> hess = lambda x: np.array([[2 - 400 * (x[1] - 3 * x[0] ** 2), -400 * x[0]],
+    ...                            [-400 * x[0], 200.0]])
+    >>> result = optimize.newton(f, grad, hess, [-1.2, 1.0])
+    >>> np.round(result.x, 6).tolist(), bool(result.converged)
+    ([1.0, 1.0], True)
     """
     tolerance, max_iterations = _check_options(tolerance, max_iterations)
     x = _start(x0)
@@ -215,27 +386,10 @@ def newton(f, grad, hess, x0, tolerance=1e-10, max_iterations=200):
     return OptimizeResult(x, fx, max_iterations, bool(np.linalg.norm(g) <= tolerance))
 
 
-def lagrange_equality(f, grad, hess, constraints, jac, x0, constraint_hess=None,
-                      tolerance=1e-10, max_iterations=100):
-    """Minimise f subject to ``c(x) = 0`` via the Lagrangian of Eqs. B.168-B.169.
+def _constraint_evaluator(constraints, jac, n):
+    """``x -> (c(x), J(x))`` with shapes (k,) and (k, n) checked; a single constraint's J may be (n,)."""
 
-    The stationarity conditions ``grad f + J^T lambda = 0``, ``c = 0`` are
-    solved by Newton's method on the KKT system
-
-        [ W  J^T ] [ dx     ]   [ -grad f ]
-        [ J   0  ] [ lambda ] = [ -c      ],
-
-    ``W = hess f + sum_i lambda_i hess c_i`` (the last term only when
-    ``constraint_hess(x) -> (k, n, n)`` is given; for linear constraints it
-    is zero and one step solves a quadratic problem exactly).  ``constraints``
-    returns ``(k,)`` and ``jac`` returns ``(k, n)``.  Converges when both the
-    stationarity and the constraint residual are within ``tolerance``.
-    """
-    tolerance, max_iterations = _check_options(tolerance, max_iterations)
-    x = _start(x0)
-    n = x.size
-
-    def c_and_j(x):
+    def evaluate(x):
         c = np.atleast_1d(as_float_array(constraints(x), "constraints(x)"))
         j = as_float_array(jac(x), "jac(x)")
         if c.ndim != 1:
@@ -246,6 +400,106 @@ def lagrange_equality(f, grad, hess, constraints, jac, x0, constraint_hess=None,
             raise InvalidInputError(f"jac(x) must have shape {(c.size, n)}, got {j.shape}")
         return c, j
 
+    return evaluate
+
+
+def _lagrangian_hessian(hess, constraint_hess, x, multipliers):
+    """``W = hess f + sum_i lambda_i hess c_i``, the curvature of the Lagrangian (Eq. B.169)."""
+    w = _hessian(hess, x)
+    if constraint_hess is not None:
+        k, n = multipliers.size, x.size
+        ch = as_float_array(constraint_hess(x), "constraint_hess(x)")
+        if ch.shape != (k, n, n):
+            raise InvalidInputError(f"constraint_hess(x) must have shape {(k, n, n)}, got {ch.shape}")
+        w = w + np.tensordot(multipliers, ch, axes=1)
+    return w
+
+
+def _kkt_step(w, j, g, c):
+    """The Newton step ``dx`` and the new multipliers: the solution of the KKT system."""
+    n, k = g.size, c.size
+    kkt = np.zeros((n + k, n + k))
+    kkt[:n, :n] = w
+    kkt[:n, n:] = j.T
+    kkt[n:, :n] = j
+    try:
+        solution = solve(kkt, -np.concatenate((g, c)))
+    except SingularMatrixError:
+        raise InvalidInputError(
+            "the KKT matrix is singular: constraint gradients are dependent or f is not"
+            " curved on the constraint surface") from None
+    return solution[:n], solution[n:]
+
+
+def lagrange_equality(f: Callable[[np.ndarray], float], grad: Callable[[np.ndarray], npt.ArrayLike],
+                      hess: Callable[[np.ndarray], npt.ArrayLike], constraints: Callable[[np.ndarray], npt.ArrayLike],
+                      jac: Callable[[np.ndarray], npt.ArrayLike], x0: npt.ArrayLike,
+                      constraint_hess: Callable[[np.ndarray], npt.ArrayLike] | None = None,
+                      tolerance: float = 1e-10, max_iterations: int = 100) -> ConstrainedResult:
+    """Minimise f subject to ``c(x) = 0`` via the Lagrangian of Eqs. B.168-B.169.
+
+    The stationarity conditions ``grad f + J^T lambda = 0``, ``c = 0`` are
+    solved by Newton's method on the KKT system ::
+
+        [ W  J^T ] [ dx     ]   [ -grad f ]
+        [ J   0  ] [ lambda ] = [ -c      ],
+
+    ``W = hess f + sum_i lambda_i hess c_i`` (the last term only when
+    ``constraint_hess`` is given; for linear constraints it is zero and one
+    step solves a quadratic problem exactly).  The multipliers start at the
+    least-squares solution of ``grad f + J^T lambda = 0``.
+
+    Parameters
+    ----------
+    f : callable
+        The objective, ``f(x) -> float`` for an (n,) array ``x``.
+    grad : callable
+        Its gradient, ``grad(x) -> (n,)``.
+    hess : callable
+        Its Hessian, ``hess(x) -> (n, n)``.
+    constraints : callable
+        The k <= n equality constraints, ``constraints(x) -> (k,)``.
+    jac : callable
+        Their Jacobian, ``jac(x) -> (k, n)`` (an (n,) row for one constraint).
+    x0 : (n,) array_like
+        The starting point; it need not satisfy the constraints.
+    constraint_hess : callable, optional
+        The constraints' Hessians, ``constraint_hess(x) -> (k, n, n)``;
+        omit for linear constraints.
+    tolerance : float, optional
+        Stop when both ``|grad f + J^T lambda|`` and ``|c|`` are within it.
+    max_iterations : int, optional
+        The most Newton steps, at least 1.
+
+    Returns
+    -------
+    ConstrainedResult
+        The last iterate, its value, the steps, whether it converged and
+        the multipliers.
+
+    Raises
+    ------
+    InvalidInputError
+        If a callable returns the wrong shape, there are more constraints
+        than variables, the KKT matrix is singular, or an option is invalid.
+
+    Examples
+    --------
+    The lowest point of the plane ``x + y`` on the circle ``x^2 + y^2 = 2``:
+
+    >>> import numpy as np
+    >>> from animtools import optimize
+    >>> result = optimize.lagrange_equality(
+    ...     lambda x: x[0] + x[1], lambda x: np.ones(2), lambda x: np.zeros((2, 2)),
+    ...     lambda x: [x @ x - 2.0], lambda x: [2 * x], [-0.5, -1.5],
+    ...     constraint_hess=lambda x: 2 * np.eye(2)[None])
+    >>> np.round(result.x, 6).tolist(), np.round(result.multipliers, 6).tolist()
+    ([-1.0, -1.0], [0.5])
+    """
+    tolerance, max_iterations = _check_options(tolerance, max_iterations)
+    x = _start(x0)
+    n = x.size
+    c_and_j = _constraint_evaluator(constraints, jac, n)
     c, j = c_and_j(x)
     k = c.size
     if k > n:
@@ -259,24 +513,9 @@ def lagrange_equality(f, grad, hess, constraints, jac, x0, constraint_hess=None,
         stationarity = g + j.T @ multipliers
         if iteration > 0 and np.linalg.norm(stationarity) <= tolerance and np.linalg.norm(c) <= tolerance:
             return ConstrainedResult(x, _value(f, x), iteration, True, multipliers)
-        w = _hessian(hess, x)
-        if constraint_hess is not None:
-            ch = as_float_array(constraint_hess(x), "constraint_hess(x)")
-            if ch.shape != (k, n, n):
-                raise InvalidInputError(f"constraint_hess(x) must have shape {(k, n, n)}, got {ch.shape}")
-            w = w + np.tensordot(multipliers, ch, axes=1)
-        kkt = np.zeros((n + k, n + k))
-        kkt[:n, :n] = w
-        kkt[:n, n:] = j.T
-        kkt[n:, :n] = j
-        try:
-            solution = solve(kkt, -np.concatenate((g, c)))
-        except SingularMatrixError:
-            raise InvalidInputError(
-                "the KKT matrix is singular: constraint gradients are dependent or f is not"
-                " curved on the constraint surface") from None
-        x = x + solution[:n]
-        multipliers = solution[n:]
+        w = _lagrangian_hessian(hess, constraint_hess, x, multipliers)
+        step, multipliers = _kkt_step(w, j, g, c)
+        x = x + step
         c, j = c_and_j(x)
         g = _gradient(grad, x)
         if not np.all(np.isfinite(x)) or not np.all(np.isfinite(g)):

@@ -17,9 +17,11 @@ Neither needs ``f`` to be smooth or even continuous.  Both draw from a numpy
 reproducible.
 """
 
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import as_float_array, describe
 from ..errors import InvalidInputError
@@ -28,7 +30,28 @@ __all__ = ["SearchResult", "differential_evolution", "random_restart_search"]
 
 
 class SearchResult(NamedTuple):
-    """Best point found, its value, the number of ``f`` evaluations and iterations (restarts or generations)."""
+    """Outcome of :func:`random_restart_search` or :func:`differential_evolution`.
+
+    Attributes
+    ----------
+    x : (n,) ndarray
+        The best point found.
+    value : float
+        ``f(x)``.
+    evaluations : int
+        How many times ``f`` was called.
+    iterations : int
+        Restarts or generations run.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import optimize
+    >>> f = lambda x: float(np.sum((x - [1.0, -2.0]) ** 2) + abs(x[0] - 1.0))  # kinked at the minimum
+    >>> result = optimize.random_restart_search(f, [-5, -5], [5, 5], restarts=3, seed=0)
+    >>> result.iterations, round(result.value, 6)
+    (3, 0.0)
+    """
 
     x: np.ndarray
     value: float
@@ -99,16 +122,57 @@ def _compass(evaluate, x, fx, lower, upper, step, min_step, max_evaluations):
     return x, fx
 
 
-def random_restart_search(f, lower, upper, restarts=20, initial_step=0.25, tolerance=1e-9,
-                          max_local_evaluations=20000, seed=None, x0=None):
+def random_restart_search(f: Callable[[np.ndarray], float], lower: npt.ArrayLike, upper: npt.ArrayLike,
+                          restarts: int = 20, initial_step: float = 0.25, tolerance: float = 1e-9,
+                          max_local_evaluations: int = 20000, seed: int | np.random.Generator | None = None,
+                          x0: npt.ArrayLike | None = None) -> SearchResult:
     """Minimise ``f`` over a box by compass search from random starts (B.9).
 
-    Each of ``restarts`` runs starts at a uniform random point of the box
-    (the first at ``x0`` if given) with step ``initial_step`` times the box
-    width per axis; the step is halved whenever no axis move improves, and
-    the run ends when it falls below ``tolerance`` times the width (or after
-    ``max_local_evaluations``).  Moves are clipped to the box.  Returns the
-    best :class:`SearchResult` over all runs.
+    Each run starts at a uniform random point of the box (the first at
+    ``x0`` if given) and tries ``+-step`` along each axis; the step is
+    halved whenever no axis move improves.  Moves are clipped to the box.
+
+    Parameters
+    ----------
+    f : callable
+        The objective, ``f(x) -> float`` for an (n,) array ``x``; NaN counts
+        as the worst value.
+    lower, upper : (n,) array_like
+        The box; each upper bound must exceed its lower bound (scalars are
+        broadcast).
+    restarts : int, optional
+        The number of runs, at least 1.
+    initial_step : float, optional
+        The first step, as a fraction of the box width per axis, in (0, 1].
+    tolerance : float, optional
+        A run ends when its step falls below this fraction of the width;
+        ``0 < tolerance < initial_step``.
+    max_local_evaluations : int, optional
+        A run also ends after about this many evaluations.
+    seed : int or numpy.random.Generator, optional
+        Seeds the random draws (None: fresh entropy).
+    x0 : (n,) array_like, optional
+        The start of the first run (clipped to the box).
+
+    Returns
+    -------
+    SearchResult
+        The best point over all runs; ``iterations`` is ``restarts``.
+
+    Raises
+    ------
+    InvalidInputError
+        If the box, an option or ``x0`` is invalid, or ``f`` does not
+        return a number.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import optimize
+    >>> f = lambda x: float(np.sum((x - [1.0, -2.0]) ** 2) + abs(x[0] - 1.0))  # kinked at the minimum
+    >>> result = optimize.random_restart_search(f, [-5, -5], [5, 5], restarts=5, seed=0)
+    >>> np.round(result.x, 6).tolist()
+    [1.0, -2.0]
     """
     lower, upper = _bounds(lower, upper)
     restarts = _positive_int(restarts, "restarts")
@@ -133,19 +197,60 @@ def random_restart_search(f, lower, upper, restarts=20, initial_step=0.25, toler
     return SearchResult(x=best_x, value=float(best_value), evaluations=count[0], iterations=restarts)
 
 
-def differential_evolution(f, lower, upper, population=None, generations=300, mutation=0.7,
-                           crossover=0.9, tolerance=0.0, seed=None):
+def differential_evolution(f: Callable[[np.ndarray], float], lower: npt.ArrayLike, upper: npt.ArrayLike,
+                           population: int | None = None, generations: int = 300, mutation: float = 0.7,
+                           crossover: float = 0.9, tolerance: float = 0.0,
+                           seed: int | np.random.Generator | None = None) -> SearchResult:
     """Minimise ``f`` over a box by differential evolution (DE/rand/1/bin).
 
-    A population (default ``max(15, 10 n)`` members, uniform in the box)
-    evolves for ``generations``: for each member a mutant ``a + mutation
-    (b - c)`` of three other random members is crossed with it, each
-    coordinate taken from the mutant with probability ``crossover`` (one at
-    least), reflected back into the box, and replaces the member if it is no
-    worse (a whole generation is bred before any replacement).  This is B.9's scheme of random sampling drawn towards low values
-    while keeping randomness.  The run stops early when the spread of the
-    population's values is at most ``tolerance``.  Returns the best
-    :class:`SearchResult`.
+    A population, uniform in the box at first, evolves: for each member a
+    mutant ``a + mutation (b - c)`` of three other random members is
+    crossed with it, each coordinate taken from the mutant with probability
+    ``crossover`` (one at least), reflected back into the box, and replaces
+    the member if it is no worse (a whole generation is bred before any
+    replacement).  This is B.9's scheme of random sampling drawn towards
+    low values while keeping randomness.
+
+    Parameters
+    ----------
+    f : callable
+        The objective, ``f(x) -> float`` for an (n,) array ``x``; NaN counts
+        as the worst value.
+    lower, upper : (n,) array_like
+        The box; each upper bound must exceed its lower bound (scalars are
+        broadcast).
+    population : int, optional
+        The number of members, at least 4 (default ``max(15, 10 n)``).
+    generations : int, optional
+        The most generations, at least 1.
+    mutation : float, optional
+        The differential weight, in (0, 2].
+    crossover : float, optional
+        The crossover probability, in [0, 1].
+    tolerance : float, optional
+        Stop early when the spread of the population's values is at most this.
+    seed : int or numpy.random.Generator, optional
+        Seeds the random draws (None: fresh entropy).
+
+    Returns
+    -------
+    SearchResult
+        The best member; ``iterations`` is the generations run.
+
+    Raises
+    ------
+    InvalidInputError
+        If the box or an option is invalid, or ``f`` does not return a
+        number.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import optimize
+    >>> f = lambda x: float(np.sum((x - [1.0, -2.0]) ** 2) + abs(x[0] - 1.0))  # kinked at the minimum
+    >>> result = optimize.differential_evolution(f, [-5, -5], [5, 5], population=20, tolerance=1e-12, seed=0)
+    >>> np.round(result.x, 3).tolist(), result.iterations < 300
+    ([1.0, -2.0], True)
     """
     lower, upper = _bounds(lower, upper)
     n = lower.size
