@@ -534,7 +534,7 @@ def bench_noise_bake_operator(scale):
     normals = np.empty(3 * count)
     grid.data.vertices.foreach_get("co", points)
     grid.data.vertices.foreach_get("normal", normals)
-    settings = noise.NoiseSettings(amplitude=0.1, octaves=6, mode='FRACTAL', speed=0.02,
+    settings = noise.NoiseSettings(amplitude=0.1, octaves=6, mode='fractal', speed=0.02,
                                              loop_period=250.0, frame_start=1.0)
 
     def ours():
@@ -544,7 +544,7 @@ def bench_noise_bake_operator(scale):
     def theirs():
         frames = np.arange(1.0, 251.0)
         return [points.reshape(-1, 3) + offset for _, offset in noise.displacements(
-            settings, points.reshape(-1, 3), frames, "NORMAL", normals.reshape(-1, 3))]
+            settings, points.reshape(-1, 3), frames, "normal", normals.reshape(-1, 3))]
 
     def compare(cache, positions):
         bpy.context.scene.frame_set(100)

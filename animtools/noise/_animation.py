@@ -9,9 +9,11 @@ A seed (int or string) names one field on every machine (B.6.3).
 """
 
 import math
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _noise as noise
 from . import _random_numbers as random_numbers
@@ -21,8 +23,8 @@ from ..errors import InvalidInputError
 __all__ = ["MODES", "DIRECTIONS", "MAX_OCTAVES", "RANGES", "NoiseSettings", "check_number", "displacements",
            "transform_noise", "channel_offsets"]
 
-MODES = ("NOISE", "TURBULENCE", "FRACTAL")
-DIRECTIONS = ("NORMAL", "X", "Y", "Z", "VECTOR")
+MODES = ("noise", "turbulence", "fractal")
+DIRECTIONS = ("normal", "x", "y", "z", "vector")
 
 
 #: More octaves than this add nothing a float32 mesh can show: at lacunarity 2
@@ -56,9 +58,46 @@ def _shown(value):
     return type(value).__name__
 
 
-def check_number(name, value, low=-math.inf, low_included=False, high=math.inf):
-    """Raise :class:`InvalidInputError` naming ``name`` and its range unless ``value`` is a finite
-    number in it (``high`` is included when finite; a bool is no number)."""
+def check_number(name: str, value: object, low: float = -math.inf, low_included: bool = False,
+                 high: float = math.inf) -> None:
+    """Raise :class:`InvalidInputError` naming ``name`` and its range unless ``value`` is a finite number in it.
+
+    ``high`` is included when finite; a bool is no number.  The message
+    shows numbers plainly, never numpy's repr.
+
+    Parameters
+    ----------
+    name : str
+        The setting's name, for the message.
+    value : object
+        The value to check.
+    low : float, optional
+        The lower end of the range.
+    low_included : bool, optional
+        Whether ``value == low`` is allowed.
+    high : float, optional
+        The upper end of the range, included when finite.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    InvalidInputError
+        If ``value`` is not a finite int or float within the range.
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> from animtools.errors import InvalidInputError
+    >>> noise.check_number("gain", 0.5, 0.0)
+    >>> try:
+    ...     noise.check_number("gain", -1.0, 0.0)
+    ... except InvalidInputError as error:
+    ...     print(error)
+    gain must be a finite number > 0, got -1
+    """
     number = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
     if (not number or not math.isfinite(value) or value < low or (value == low and not low_included)
             or value > high):
@@ -69,20 +108,54 @@ def check_number(name, value, low=-math.inf, low_included=False, high=math.inf):
 class NoiseSettings:
     """What a noise bake computes; every field is checked on construction.
 
-    ``frequency`` is in lattice cells per unit length, ``speed`` in cells
-    per frame at the base frequency, ``loop_period`` in frames (0: no loop),
-    counted from ``frame_start``.  :data:`RANGES` lists the valid values of
-    the numbers, ``octaves`` is a whole number from 1 to :data:`MAX_OCTAVES`
-    and ``seed`` a string or a whole number >= 0.  A value outside its range
-    raises :class:`InvalidInputError` naming the setting and the range;
-    nothing is clamped.
+    :data:`RANGES` lists the valid values of the numbers.  A value outside
+    its range raises :class:`InvalidInputError` naming the setting and the
+    range; nothing is clamped.
+
+    Attributes
+    ----------
+    amplitude : float
+        The largest offset (values are normalised to [-1, 1] first), >= 0.
+    frequency : float
+        Lattice cells per unit length, > 0.
+    octaves : int
+        A whole number from 1 to :data:`MAX_OCTAVES` (ignored by "noise").
+    mode : str
+        One of :data:`MODES`: "noise" (one octave), "turbulence" (B.6.2:
+        |noise| over doubling frequencies, amplitudes 1/f) or "fractal" (a
+        signed sum with ``lacunarity`` and ``gain``).
+    seed : int or str
+        Names the field: a str or a whole number >= 0.
+    speed : float
+        Time cells per frame at the base frequency, >= 0.
+    loop_period : float
+        Frames after which the motion repeats exactly; 0 for no loop.
+    frame_start : float
+        The frame at which the time (and a loop) starts.
+    lacunarity : float
+        The frequency ratio of consecutive octaves ("fractal"), > 0.
+    gain : float
+        The amplitude ratio of consecutive octaves ("fractal"), > 0.
+
+    Examples
+    --------
+    >>> from animtools import noise
+    >>> from animtools.errors import InvalidInputError
+    >>> settings = noise.NoiseSettings(amplitude=0.5, octaves=3, loop_period=24)
+    >>> settings.mode, settings.octaves
+    ('fractal', 3)
+    >>> try:
+    ...     noise.NoiseSettings(octaves=0)
+    ... except InvalidInputError as error:
+    ...     print(error)
+    octaves must be a whole number from 1 to 24, got 0
     """
 
     amplitude: float = 0.1
     frequency: float = 1.0
     octaves: int = 4
-    mode: str = "FRACTAL"
-    seed: object = 0
+    mode: str = "fractal"
+    seed: int | str = 0
     speed: float = 0.05
     loop_period: float = 0.0
     frame_start: float = 1.0
@@ -110,9 +183,9 @@ class NoiseSettings:
             raise InvalidInputError(f"seed: {error}") from None
 
     def _over_time(self, points, frames, components, dtype):
-        if self.mode == "NOISE":
+        if self.mode == "noise":
             octaves, absolute, lacunarity, gain = 1, False, self.lacunarity, self.gain
-        elif self.mode == "TURBULENCE":
+        elif self.mode == "turbulence":
             # B.6.2: amplitude 1/f over doubling frequencies.
             octaves, absolute, lacunarity, gain = int(self.octaves), True, 2.0, 0.5
         else:
@@ -123,14 +196,56 @@ class NoiseSettings:
             absolute=absolute, components=components, dtype=dtype, normalize=True)
 
 
-def displacements(settings, points, frames, direction="NORMAL", normals=None, weights=None, dtype=np.float32):
-    """Yield ``(frame, offsets (n, 3))``: noise displacement of fixed points per frame.
+def displacements(settings: NoiseSettings, points: npt.ArrayLike, frames: npt.ArrayLike, direction: str = "normal",
+                  normals: npt.ArrayLike | None = None, weights: npt.ArrayLike | None = None,
+                  dtype: npt.DTypeLike = np.float32) -> Iterator[tuple[float, np.ndarray]]:
+    """Noise displacement of fixed points, frame by frame: an iterator of ``(frame, offsets)``.
 
-    ``direction`` is "NORMAL" (scalar noise along ``normals``, which are
-    normalised; a point with a zero normal stays in place), "X", "Y", "Z" (along that axis) or "VECTOR" (three
-    decorrelated components).  ``weights`` (n,) scale each point's offset
-    (a vertex-group mask).  The first frame is computed before anything is
-    yielded, so bad settings raise before a caller writes anything.
+    The first frame is computed before this returns, so bad settings raise
+    before a caller writes anything.
+
+    Parameters
+    ----------
+    settings : NoiseSettings
+        What to compute.
+    points : (n, 3) array_like
+        The rest positions, n >= 1.
+    frames : (frames,) array_like
+        Frame numbers.
+    direction : str, optional
+        One of :data:`DIRECTIONS`: "normal" (scalar noise along
+        ``normals``, which are normalised; a point with a zero normal stays
+        in place), "x", "y", "z" (along that axis) or "vector" (three
+        decorrelated components).
+    normals : (n, 3) array_like, optional
+        Needed for "normal".
+    weights : (n,) array_like, optional
+        Scale each point's offset (a vertex-group mask).
+    dtype : {numpy.float32, numpy.float64}, optional
+        The arithmetic and offset type.
+
+    Returns
+    -------
+    iterator of (float, (n, 3) ndarray)
+        Each frame number with the offsets of the points at that frame.
+
+    Raises
+    ------
+    InvalidInputError
+        If the settings, points, direction, normals or weights are invalid.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import noise
+    >>> settings = noise.NoiseSettings(amplitude=0.5, octaves=3, loop_period=24)
+    >>> points = [[0.3, 0.2, 0.1], [1.3, 0.7, 2.1]]
+    >>> normals = [[0.0, 0.0, 2.0], [0.0, 0.0, 0.0]]
+    >>> for frame, offsets in noise.displacements(settings, points, [1, 25], "normal", normals,
+    ...                                           dtype=np.float64):
+    ...     print(frame, np.round(offsets, 4).tolist())
+    1.0 [[0.0, 0.0, 0.0594], [0.0, 0.0, 0.0]]
+    25.0 [[0.0, 0.0, 0.0594], [0.0, 0.0, 0.0]]
     """
     if not isinstance(settings, NoiseSettings):
         raise InvalidInputError(f"settings must be NoiseSettings, got {type(settings).__name__}")
@@ -139,9 +254,9 @@ def displacements(settings, points, frames, direction="NORMAL", normals=None, we
         raise InvalidInputError(f"points must be a non-empty (n, 3) array, got shape {points.shape}")
     if direction not in DIRECTIONS:
         raise InvalidInputError(f"direction must be one of {DIRECTIONS}, got {describe(direction)}")
-    if direction == "NORMAL":
+    if direction == "normal":
         if normals is None:
-            raise InvalidInputError("direction 'NORMAL' needs normals")
+            raise InvalidInputError("direction 'normal' needs normals")
         normals = as_float_array(normals, "normals", trailing=(3,))
         if normals.shape != points.shape:
             raise InvalidInputError(f"normals must match points {points.shape}, got {normals.shape}")
@@ -155,7 +270,7 @@ def displacements(settings, points, frames, direction="NORMAL", normals=None, we
         if weights.shape != (len(points),):
             raise InvalidInputError(f"weights must have shape ({len(points)},), got {weights.shape}")
         scale *= weights.astype(dtype)
-    components = 3 if direction == "VECTOR" else 1
+    components = 3 if direction == "vector" else 1
     stream = settings._over_time(points, frames, components, dtype)
     first = next(stream, None)
     return _offsets(first, stream, direction, normals, scale, dtype)
@@ -165,15 +280,15 @@ def _offsets(first, stream, direction, normals, scale, dtype):
     if first is None:
         return
     for frame, values in _chain(first, stream):
-        if direction == "VECTOR":
+        if direction == "vector":
             yield frame, values * scale[:, None]
             continue
         values = values * scale
-        if direction == "NORMAL":
+        if direction == "normal":
             yield frame, (normals * values[:, None]).astype(dtype)
         else:
             offsets = np.zeros((len(values), 3), dtype=dtype)
-            offsets[:, "XYZ".index(direction)] = values
+            offsets[:, "xyz".index(direction)] = values
             yield frame, offsets
 
 
@@ -182,12 +297,36 @@ def _chain(first, rest):
     yield from rest
 
 
-def channel_offsets(names, seed, channels=("location", "rotation", "scale")):
+def channel_offsets(names: Sequence[str], seed: int | str,
+                    channels: Sequence[str] = ("location", "rotation", "scale")) -> np.ndarray:
     """Lattice points (objects, channels, 3), one per object and channel, from their names.
 
     Each comes from the B.6.3 generator seeded by the name (and channel), so
     objects in a crowd sample unrelated parts of the field, and the same
     name gets the same motion in every file and on every machine.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The objects' names.
+    seed : int or str
+        The bake's seed, mixed into every name.
+    channels : sequence of str, optional
+        The transform channels.
+
+    Returns
+    -------
+    (objects, channels, 3) ndarray
+        Points in [0, 256)^3.
+
+    Examples
+    --------
+    An object's offsets do not depend on the other objects:
+
+    >>> from animtools import noise
+    >>> offsets = noise.channel_offsets(["Cube", "Sphere"], 0)
+    >>> offsets.shape, offsets[:1].tolist() == noise.channel_offsets(["Cube"], 0).tolist()
+    ((2, 3, 3), True)
     """
     offsets = np.empty((len(names), len(channels), 3))
     for i, name in enumerate(names):
@@ -197,13 +336,44 @@ def channel_offsets(names, seed, channels=("location", "rotation", "scale")):
     return offsets
 
 
-def transform_noise(settings, names, frames, amplitudes):
+def transform_noise(settings: NoiseSettings, names: Iterable[str], frames: npt.ArrayLike,
+                    amplitudes: Mapping[str, float]) -> dict[str, np.ndarray]:
     """Wobble for object transforms: {channel: (objects, frames, 3)} of offsets.
 
-    ``amplitudes`` maps channel names ("location", "rotation", "scale") to
-    the largest offset of that channel (length, radians, scale factor).
     Each object and channel follows its own vector noise (see
     :func:`channel_offsets`), looping like the displacement bake does.
+
+    Parameters
+    ----------
+    settings : NoiseSettings
+        What to compute (``amplitude`` is not used; see ``amplitudes``).
+    names : iterable of str
+        The objects' names, at least one.
+    frames : (frames,) array_like
+        Frame numbers.
+    amplitudes : mapping of str to float
+        Maps channel names ("location", "rotation", "scale") to the largest
+        offset of that channel (length, radians, scale factor), >= 0.
+
+    Returns
+    -------
+    dict of str to (objects, frames, 3) ndarray
+        The offsets of each channel of ``amplitudes``.
+
+    Raises
+    ------
+    InvalidInputError
+        If the settings are not NoiseSettings, a channel is unknown or its
+        amplitude invalid, or there are no names.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools import noise
+    >>> settings = noise.NoiseSettings(octaves=3, loop_period=24)
+    >>> wobble = noise.transform_noise(settings, ["Cube", "Sphere"], [1, 2, 3], {"location": 0.2})
+    >>> wobble["location"].shape, bool(np.all(np.abs(wobble["location"]) <= 0.2))
+    ((2, 3, 3), True)
     """
     if not isinstance(settings, NoiseSettings):
         raise InvalidInputError(f"settings must be NoiseSettings, got {type(settings).__name__}")

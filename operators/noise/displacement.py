@@ -89,7 +89,7 @@ class _Sampler:
             points, normals = evaluated_arrays(self.context, ob, self.count)
             to_noise, from_noise = self._spaces(ob)
             offsets = noise.displacements(
-                self.settings, maths.transform_points(to_noise, points), frames, self.operator.direction,
+                self.settings, maths.transform_points(to_noise, points), frames, _common.core_name(self.operator.direction),
                 maths.transform_normals(to_noise, normals, normalize=False), self.weights)
             for frame, offset in offsets:
                 yield frame, self._back(points, offset, from_noise)
@@ -100,7 +100,7 @@ class _Sampler:
             points, normals = evaluated_arrays(self.context, ob, self.count)
             to_noise, from_noise = self._spaces(ob)
             ((_, offset),) = noise.displacements(
-                self.settings, maths.transform_points(to_noise, points), [frame], self.operator.direction,
+                self.settings, maths.transform_points(to_noise, points), [frame], _common.core_name(self.operator.direction),
                 maths.transform_normals(to_noise, normals, normalize=False), self.weights)
             yield frame, self._back(points, offset, from_noise)
 

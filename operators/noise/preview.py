@@ -29,7 +29,7 @@ def preview_positions(ob, settings, frame, direction):
     """The rest shape of ``ob`` displaced at ``frame`` (float32, (n, 3)); a failure names ``ob``."""
     points, normals = _mesh.positions(ob.data), _mesh.vertex_normals(ob.data)
     try:
-        ((_, offset),) = noise.displacements(settings, points, [float(frame)], direction, normals)
+        ((_, offset),) = noise.displacements(settings, points, [float(frame)], _common.core_name(direction), normals)
     except AnimToolsError as error:
         raise _common.OperatorInputError(f"{ob.name!r}: {error}") from None
     return (points + offset).astype(np.float32)

@@ -70,7 +70,7 @@ class DisplacementProperties(NoiseProperties):
 def settings_of(props):
     """The core settings for operator or panel properties (the core checks them)."""
     return NoiseSettings(amplitude=_common.as_given(props.amplitude), frequency=_common.as_given(props.frequency),
-                         octaves=props.octaves, mode=props.mode, seed=props.seed, speed=_common.as_given(props.speed),
+                         octaves=props.octaves, mode=_common.core_name(props.mode), seed=props.seed, speed=_common.as_given(props.speed),
                          loop_period=float(props.loop_period), frame_start=float(props.frame_start))
 
 

@@ -45,9 +45,9 @@ SETTINGS = dict(amplitude=0.3, frequency=1.5, octaves=3, mode='FRACTAL', seed=7,
 
 def expected(core, ob, direction='NORMAL', frames=range(2, 11)):
     points, normals = rest_arrays(ob)
-    settings = core.noise.NoiseSettings(amplitude=0.3, frequency=1.5, octaves=3, mode='FRACTAL', seed=7,
-                                                  speed=0.1, loop_period=8.0, frame_start=2.0)
-    out = core.noise.displacements(settings, points, np.array(list(frames), float), direction, normals)
+    settings = core.noise.NoiseSettings(amplitude=0.3, frequency=1.5, octaves=3, mode='fractal', seed=7,
+                                        speed=0.1, loop_period=8.0, frame_start=2.0)
+    out = core.noise.displacements(settings, points, np.array(list(frames), float), direction.lower(), normals)
     return {int(frame): (points + offset).astype(np.float32) for frame, offset in out}
 
 
@@ -172,8 +172,8 @@ def test_panel_settings_reach_both_bake_buttons(addon_package):
 def test_transform_noise_keys_follow_the_core_and_differ_per_object(core, make_empty):
     a, b = make_empty("A", location=(1.0, 2.0, 3.0)), make_empty("B")
     assert bpy.ops.animtools.bake_noise_transform(location=0.5, rotation=0.2, scale=0.0, **SETTINGS) == {'FINISHED'}
-    settings = core.noise.NoiseSettings(amplitude=0.3, frequency=1.5, octaves=3, mode='FRACTAL', seed=7,
-                                                  speed=0.1, loop_period=8.0, frame_start=2.0)
+    settings = core.noise.NoiseSettings(amplitude=0.3, frequency=1.5, octaves=3, mode='fractal', seed=7,
+                                        speed=0.1, loop_period=8.0, frame_start=2.0)
     frames = np.arange(2.0, 11.0)
     wobble = core.noise.transform_noise(settings, ["A", "B"], frames, {"location": 0.5, "rotation": 0.2})
     for frame in (2, 7):
@@ -319,9 +319,9 @@ def test_preview_leaves_vertices_in_no_face_in_place(core):
     assert bpy.ops.animtools.noise_preview() == {'FINISHED'}
     points, normals = rest_arrays(ob)
     normals[count:] = 0.0
-    settings = core.noise.NoiseSettings(amplitude=0.3, frequency=1.5, octaves=3, mode='FRACTAL', seed=7,
-                                                  speed=0.1, loop_period=8.0, frame_start=2.0)
-    ((_, offset),) = core.noise.displacements(settings, points, [4.0], 'NORMAL', normals)
+    settings = core.noise.NoiseSettings(amplitude=0.3, frequency=1.5, octaves=3, mode='fractal', seed=7,
+                                        speed=0.1, loop_period=8.0, frame_start=2.0)
+    ((_, offset),) = core.noise.displacements(settings, points, [4.0], 'normal', normals)
     shown = evaluated_points(ob)
     np.testing.assert_allclose(shown, points + offset, atol=1e-6)
     np.testing.assert_array_equal(shown[count:], points[count:])

@@ -3,6 +3,7 @@ out-of-range values by name."""
 
 import math
 import re
+import threading
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ from hypothesis import strategies as st
 
 from animtools import noise
 from animtools.errors import InvalidInputError
-from animtools.noise import RandomNumbers
+from animtools.noise import RandomNumbers, _noise
 
 FIELD = noise.NoiseField()
 
@@ -303,6 +304,26 @@ def test_threaded_blocks_with_reused_scratch_equal_small_single_block_calls(dtyp
         np.testing.assert_array_equal(whole, pieces)
 
 
+def test_release_stops_the_worker_threads_and_drops_the_fields_and_the_next_call_works():
+    def pool_threads():
+        return [t for t in threading.enumerate() if t.name.startswith("animtools-noise") and t.is_alive()]
+
+    points = random_points(18, 40000, scale=20)  # five blocks: the pool evaluates them
+    before = noise.turbulence(points, 1, 8, dtype=np.float32)
+    cached = noise.field()
+    if _noise._THREADS > 1:
+        assert pool_threads(), "the evaluation should have run on the thread pool"
+    noise.release()
+    assert pool_threads() == []
+    assert noise.field() is not cached
+    np.testing.assert_array_equal(noise.turbulence(points, 1, 8, dtype=np.float32), before)
+    if _noise._THREADS > 1:
+        assert pool_threads(), "the next evaluation should make a new pool"
+    noise.release()
+    noise.release()  # releasing twice is harmless
+    assert pool_threads() == []
+
+
 @pytest.mark.parametrize("call", [
     lambda: FIELD.fractal(np.zeros((2, 3)), octaves=2000),
     lambda: FIELD.fractal(np.ones((2, 3)), octaves=40, lacunarity=2.0),
@@ -372,7 +393,7 @@ def test_settings_accept_exactly_their_range_and_name_it_otherwise(name, value):
     ("octaves", math.nan, "octaves must be a whole number from 1 to 24, got nan"),
     ("seed", -1, "seed must be a string or an int >= 0, got -1"),
     ("seed", 1.0, "seed must be a string or an int >= 0, got float"),
-    ("mode", "PERLIN", "mode must be one of NOISE, TURBULENCE, FRACTAL"),
+    ("mode", "PERLIN", "mode must be one of noise, turbulence, fractal"),
 ])
 def test_out_of_range_settings_are_refused_by_name_and_range(field, value, message):
     with pytest.raises(InvalidInputError, match=f"^{re.escape(message)}"):
@@ -396,9 +417,9 @@ def test_a_zero_normal_leaves_its_point_in_place():
     points = np.array([[0.3, 0.2, 0.1], [1.5, 0.25, 0.75]])
     normals = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 2.0]])
     ((_, offset),) = noise.displacements(noise.NoiseSettings(amplitude=0.5), points, [3.0],
-                                                   "NORMAL", normals, dtype=np.float64)
+                                                   "normal", normals, dtype=np.float64)
     ((_, along_z),) = noise.displacements(noise.NoiseSettings(amplitude=0.5), points, [3.0],
-                                                    "Z", dtype=np.float64)
+                                                    "z", dtype=np.float64)
     np.testing.assert_array_equal(offset[0], 0.0)
     np.testing.assert_array_equal(offset[1], along_z[1])
     assert along_z[1, 2] != 0
