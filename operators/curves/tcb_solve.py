@@ -8,6 +8,7 @@ an operator can plan every curve first and write only when all succeeded.
 
 import contextlib
 import hashlib
+import logging
 from typing import NamedTuple
 
 import bpy
@@ -17,6 +18,8 @@ from ...animtools import curves
 from ...animtools.errors import AnimToolsError
 from .. import _common, _properties
 from . import tcb_data
+
+_log = logging.getLogger(__name__)
 
 
 def _enum_values(name):
@@ -290,4 +293,5 @@ def resolve_changed(actions):
             try:
                 resolve(action, record, fcurve)
             except AnimToolsError as error:
-                print(f"AnimTools: cannot re-solve {action.name!r}: {error}")
+                # A handler has no operator to report through; the log reaches the console.
+                _log.warning("cannot re-solve %r: %s", action.name, error)

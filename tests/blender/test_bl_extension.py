@@ -49,7 +49,26 @@ def test_preferences_have_their_defaults(addon_package):
     assert prefs.show_equations is True
 
 
-def test_disable_unregisters_everything_and_enable_restores_it(addon_package, core):
+def _registered(addon_package):
+    """Everything the add-on puts into Blender: classes, ID properties, handlers, timers."""
+    import inspect
+    import sys
+
+    classes = {name for name in dir(bpy.types) if name.startswith("ANIMTOOLS_")}
+    id_types = [getattr(bpy.types, name) for name in dir(bpy.types)
+                if isinstance(getattr(bpy.types, name), type) and issubclass(getattr(bpy.types, name), bpy.types.ID)]
+    properties = {f"{t.__name__}.{p.identifier}" for t in id_types + [bpy.types.WindowManager]
+                  for p in t.bl_rna.properties if p.identifier.startswith("animtools")}
+    handlers = {f"{name}: {f.__module__}.{f.__name__}" for name in dir(bpy.app.handlers)
+                if isinstance(getattr(bpy.app.handlers, name), list)
+                for f in getattr(bpy.app.handlers, name) if getattr(f, "__module__", "").startswith(addon_package)}
+    functions = [f for name, module in list(sys.modules.items()) if name.startswith(addon_package) and module
+                 for f in vars(module).values() if inspect.isfunction(f)]
+    timers = {f"{f.__module__}.{f.__name__}" for f in functions if bpy.app.timers.is_registered(f)}
+    return classes, properties, handlers, timers
+
+
+def test_disable_leaves_no_class_property_handler_timer_or_thread_and_enable_restores_them(addon_package, core):
     import threading
 
     import numpy as np
@@ -61,22 +80,18 @@ def test_disable_unregisters_everything_and_enable_restores_it(addon_package, co
     core.noise.NoiseField(0).turbulence(np.random.default_rng(0).uniform(-4, 4, (40_000, 3)), 2)
     workers = [t for t in set(threading.enumerate()) - before if t.name.startswith("animtools")]
     assert workers, "the evaluation should have started worker threads"
-    handlers = {name: list(getattr(bpy.app.handlers, name)) for name in dir(bpy.app.handlers)
-                if isinstance(getattr(bpy.app.handlers, name), list)}
+    classes, properties, handlers, timers = _registered(addon_package)
+    assert {"ANIMTOOLS_OT_closest_points", "ANIMTOOLS_PT_view3d", "ANIMTOOLS_UL_dh_joints"} <= classes
+    assert {"Object.animtools_dh", "Scene.animtools_noise", "Action.animtools_tcb"} <= properties
+    assert handlers, "the TCB and noise-preview handlers should be installed"
     addon_utils.disable(addon_package, default_set=True)
     try:
-        assert not hasattr(bpy.types, "ANIMTOOLS_OT_closest_points")
-        assert not hasattr(bpy.types, "ANIMTOOLS_PT_view3d")
+        assert _registered(addon_package) == (set(), set(), set(), set())
         assert not [t.name for t in workers if t.is_alive()]
-        for name, functions in handlers.items():
-            left = [f for f in getattr(bpy.app.handlers, name) if f.__module__.startswith(addon_package)]
-            assert not left, f"{name} keeps {left}"
-        assert not [p for p in ("animtools_noise", "animtools_dh", "animtools_tcb")
-                    if hasattr(bpy.types.Scene, p) or hasattr(bpy.types.Object, p) or hasattr(bpy.types.Action, p)]
+        assert not [t.name for t in threading.enumerate() if t.name.startswith("animtools")]
     finally:
         addon_utils.enable(addon_package, default_set=True, persistent=True)
-    assert hasattr(bpy.types, "ANIMTOOLS_OT_closest_points")
-    assert hasattr(bpy.types, "ANIMTOOLS_PT_view3d")
+    assert _registered(addon_package) == (classes, properties, handlers, timers)
 
 
 # The script runs in the fresh Blender.  Its user folder comes from

@@ -112,6 +112,21 @@ def test_editing_a_stored_key_updates_the_curve(core, modules, animated):
     assert np.abs(blender_samples(fcurve, SAMPLES) - expected.evaluate(SAMPLES)).max() < 1e-5
 
 
+def test_an_edit_the_core_refuses_is_logged_and_keeps_the_keys(modules, animated, caplog):
+    bpy.ops.animtools.tcb_interpolate(object="Mover")
+    fcurve = curve(modules, animated)
+    record = modules["tcb_solve"].record_for(fcurve)
+    before = modules["tcb_solve"].read_points(fcurve)
+    record.keys[2].tension = 5.0  # a script's value outside [-1, 1]: the core refuses it by name
+    animated.animation_data.action.update_tag()
+    with caplog.at_level("WARNING", logger=modules["tcb_solve"].__name__):
+        bpy.context.view_layer.update()
+    assert [r.levelname for r in caplog.records] == ["WARNING"]
+    assert "cannot re-solve" in caplog.records[0].getMessage()
+    after = modules["tcb_solve"].read_points(fcurve)
+    assert all((before[name] == after[name]).all() for name in before)
+
+
 def test_settings_persist_in_the_blend_file_and_refresh_reproduces_the_keys(modules, animated, tmp_path):
     bpy.ops.animtools.tcb_interpolate(object="Mover", tension=-0.4, ease_from=0.2)
     before = modules["tcb_solve"].read_points(curve(modules, animated))
