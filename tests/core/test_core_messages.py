@@ -168,3 +168,20 @@ def test_no_repr_of_numbers_in_messages():
                 continue
             offending.append(f"{relative}:{line}: {{{expression}!r}}")
     assert not offending, "format with describe() or :g, not !r:\n" + "\n".join(offending)
+
+
+def test_no_error_is_swallowed_by_a_catch_all():
+    # Catch the error you expect: a bare except or `except Exception` hides bugs as "no result".
+    # Cleaning up and raising again is fine.
+    files = []
+    for entry in SCANNED + ["__init__.py"]:
+        path = ROOT / entry
+        files += sorted(path.rglob("*.py")) if path.is_dir() else [path]
+    catch_alls = []
+    for path in files:
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ExceptHandler) and (
+                    node.type is None or (isinstance(node.type, ast.Name) and node.type.id in ("Exception", "BaseException"))
+            ) and not (isinstance(node.body[-1], ast.Raise) and node.body[-1].exc is None):
+                catch_alls.append(f"{path.relative_to(ROOT).as_posix()}:{node.lineno}")
+    assert not catch_alls
