@@ -27,7 +27,8 @@ from scipy.optimize import minimize, nnls
 from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
-from animtools.bounds import _bounds as bounds
+from animtools import bounds
+from animtools.bounds import _oriented_box
 from animtools.errors import DegenerateGeometryError, InvalidInputError
 
 import _miniball_oracle
@@ -632,7 +633,7 @@ def test_oriented_box_without_a_hull_falls_back_and_a_broken_hull_is_not_hidden(
     def flat_hull(points):
         raise DegenerateGeometryError("flat")
 
-    monkeypatch.setattr(bounds, "convex_hull", flat_hull)
+    monkeypatch.setattr(_oriented_box, "convex_hull", flat_hull)
     without = bounds.oriented_box(points)
     assert_valid_box(without, points)
     assert without.volume == pytest.approx(with_hull.volume, rel=0.01)
@@ -641,7 +642,7 @@ def test_oriented_box_without_a_hull_falls_back_and_a_broken_hull_is_not_hidden(
         raise RuntimeError("half-written")
 
     # Only "no 3-D hull" falls back; any other hull error is a bug to surface.
-    monkeypatch.setattr(bounds, "convex_hull", broken_hull)
+    monkeypatch.setattr(_oriented_box, "convex_hull", broken_hull)
     with pytest.raises(RuntimeError, match="half-written"):
         bounds.oriented_box(points)
     monkeypatch.undo()
@@ -752,14 +753,14 @@ def test_the_box_search_looks_at_a_capped_subset_of_a_dense_hull(monkeypatch):
     rng = np.random.default_rng(17)
     sphere = rng.normal(size=(6000, 3))
     sphere /= np.linalg.norm(sphere, axis=1)[:, None]
-    subset = bounds._search_subset(sphere)
-    assert len(subset) <= 2 * bounds._SEARCH_POINTS
+    subset = _oriented_box._search_subset(sphere)
+    assert len(subset) <= 2 * _oriented_box._SEARCH_POINTS
     # Past _HULL_POINTS the hull is not even built: directional extremes stand in.
     def no_hull(points):
         raise AssertionError("the hull of a cloud this large must not be built")
-    monkeypatch.setattr(bounds, "convex_hull", no_hull)
-    big = np.repeat(sphere, bounds._HULL_POINTS // 6000 + 1, axis=0)
-    assert len(bounds._search_subset(big)) <= 2 * bounds._SEARCH_POINTS
+    monkeypatch.setattr(_oriented_box, "convex_hull", no_hull)
+    big = np.repeat(sphere, _oriented_box._HULL_POINTS // 6000 + 1, axis=0)
+    assert len(_oriented_box._search_subset(big)) <= 2 * _oriented_box._SEARCH_POINTS
 
 
 def rotated_ellipsoid(segments, rings):
@@ -779,16 +780,16 @@ def test_a_dense_ellipsoid_box_touches_all_points_a_few_times_only(monkeypatch):
     # refitted a 2-D rectangle to all points.  Now only the last one does.
     points = rotated_ellipsoid(160, 80)
     sizes = []
-    original = bounds._axis_box
+    original = _oriented_box._axis_box
 
     def counting(subset, axis):
         sizes.append(len(subset))
         return original(subset, axis)
 
-    monkeypatch.setattr(bounds, "_axis_box", counting)
+    monkeypatch.setattr(_oriented_box, "_axis_box", counting)
     box = bounds.oriented_box(points)
-    assert sum(size > 4 * bounds._SEARCH_POINTS for size in sizes) <= 1
-    assert max(size for size in sizes if size < len(points)) <= 4 * bounds._SEARCH_POINTS
+    assert sum(size > 4 * _oriented_box._SEARCH_POINTS for size in sizes) <= 1
+    assert max(size for size in sizes if size < len(points)) <= 4 * _oriented_box._SEARCH_POINTS
     assert np.all(box.contains(points))
     assert 48.0 * 0.999 < box.volume < 48.0 * 1.01
 

@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 from scipy.spatial import ConvexHull as QhullHull
 from scipy.spatial.transform import Rotation
 
+from animtools.bounds import _giftwrap, _hull_frame, _quickhull
 from animtools.bounds import _hull as H
 from animtools.errors import DegenerateGeometryError, InvalidInputError
 
@@ -371,7 +372,7 @@ def test_gift_wrap_first_plane_supports_all_points():
     rng = np.random.default_rng(2)
     points = ball_cloud(rng, 400)
     X = points - points.mean(axis=0)
-    p1, p2, normal = H._highest_triangle(X, 1e-12)
+    p1, p2, normal = _giftwrap._highest_triangle(X, 1e-12)
     assert p1 == int(np.argmax(points[:, 1]))
     assert normal[1] > 0 and np.linalg.norm(normal) == pytest.approx(1.0)
     assert np.max((X - X[p1]) @ normal) <= 1e-12
@@ -774,9 +775,9 @@ def test_the_quickhull_keeps_little_slack_in_its_face_arrays():
     # Reserving for 3x the live faces, then doubling, held 8 to 16 faces per
     # point of a sphere (3.4 kB per point at 31k); now ~2.5.
     points = sphere_cloud(np.random.default_rng(5), 5000)
-    frame = H._local_frame(points, H.DEFAULT_TOLERANCE)
-    dimension, simplex = H._spread(frame.X, frame.eps, H._extreme_indices(frame.X))
-    quick = H._Quickhull(frame.X, frame.eps, simplex)
+    frame = _hull_frame._local_frame(points, H.DEFAULT_TOLERANCE)
+    dimension, simplex = _hull_frame._spread(frame.X, frame.eps, _hull_frame._extreme_indices(frame.X))
+    quick = _quickhull._Quickhull(frame.X, frame.eps, simplex)
     quick.assign()
     quick.run()
     live = np.count_nonzero(quick.alive[:quick.nF])
