@@ -85,3 +85,50 @@ def test_the_version_is_written_once():
                if name.endswith((".py", ".toml", ".md", ".txt", ".json")) and (CHECKOUT / name).is_file()
                and re.search(rf"version\s*=\s*['\"]{re.escape(version)}['\"]", (CHECKOUT / name).read_text())]
     assert holders == ["blender_manifest.toml"]
+
+
+def _package_imports(package_folder):
+    """{domain package: the other domain packages its modules import}, read from relative imports."""
+    edges = {}
+    for folder in sorted(p for p in package_folder.iterdir() if (p / "__init__.py").is_file()):
+        targets = set()
+        for path in folder.glob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                if isinstance(node, ast.ImportFrom) and node.level == 2 and node.module:
+                    targets.add(node.module.split(".")[0])
+        edges[folder.name] = {t for t in targets if (package_folder / t / "__init__.py").is_file()} - {folder.name}
+    return edges
+
+
+def test_the_core_domains_import_each_other_without_cycles():
+    edges = _package_imports(CHECKOUT / "animtools")
+    assert set(edges) == {"maths", "curves", "bounds", "kinematics", "optimize", "noise", "dynamics", "camera", "io"}
+    assert edges["maths"] == set(), "maths is the base every other domain builds on"
+    done, visiting = set(), []
+
+    def visit(package):
+        assert package not in visiting, f"import cycle: {' -> '.join(visiting + [package])}"
+        if package in done:
+            return
+        visiting.append(package)
+        for target in edges[package]:
+            visit(target)
+        visiting.pop()
+        done.add(package)
+
+    for package in edges:
+        visit(package)
+
+
+def test_no_layer_imports_the_one_above_it():
+    upward = []
+    for layer, above in (("animtools", ("operators", "panels", "bpy")), ("operators", ("panels",))):
+        for path in sorted((CHECKOUT / layer).rglob("*.py")):
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                names = ([alias.name for alias in node.names] if isinstance(node, ast.Import) else
+                         [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+                for name in names:
+                    if name.split(".")[0] in above and (isinstance(node, ast.Import) or node.level > 0 or
+                                                        name.split(".")[0] == "bpy"):
+                        upward.append(f"{path.relative_to(CHECKOUT)}:{node.lineno} imports {name}")
+    assert not upward
