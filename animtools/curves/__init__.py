@@ -36,116 +36,20 @@ Motion along spline paths: travel at a chosen speed, orientations along the tang
 ``travel``
 """
 
-from ._splines import (
-    b_spline,
-    B_SPLINE_MATRIX,
-    bezier,
-    BEZIER_MATRIX,
-    bezier_matrix,
-    bezier_points,
-    bezier_through_points,
-    BezierSpline,
-    BLENDED_PARABOLA_MATRIX,
-    blended_parabolas,
-    catmull_rom,
-    CATMULL_ROM_MATRIX,
-    de_casteljau,
-    END_CONDITIONS,
-    evaluate_matrix_form,
-    fcurve_handles,
-    four_point_matrix,
-    FOUR_POINT_THIRDS_MATRIX,
-    HERMITE_MATRIX,
-    hermite_spline,
-    LINEAR_MATRIX,
-    nonuniform_catmull_rom,
-    power_basis,
-    to_bezier,
-)
-from ._tcb import (
-    CubicFit,
-    eased_kochanek_bartels,
-    EasedSpline,
-    fit_cubics,
-    kochanek_bartels,
-    RULES,
-    segment_ease,
-    tcb_keys,
-    tcb_tangents,
-    TCBKeys,
-)
-from ._quaternion_splines import (
-    QuaternionTCB,
-    exp,
-    log,
-)
-from ._arclength import (
-    ArcLengthTable,
-    gauss_legendre,
-    integrate,
-    retime,
-    segment_length,
-)
-from ._easing import (
-    parabolic_ease,
-    sine_ease,
-)
-from ._paths import (
-    arc_length_table,
-    follow_rotations,
-    PATH_KINDS,
-    path_spline,
-    travel,
-)
+# Each private module lists its public names in its __all__; the package re-exports them.
+from . import _splines, _tcb, _quaternion_splines, _arclength, _easing, _paths
+from ._splines import *  # noqa: F403
+from ._tcb import *  # noqa: F403
+from ._quaternion_splines import *  # noqa: F403
+from ._arclength import *  # noqa: F403
+from ._easing import *  # noqa: F403
+from ._paths import *  # noqa: F403
 
 __all__ = [
-    "b_spline",
-    "B_SPLINE_MATRIX",
-    "bezier",
-    "BEZIER_MATRIX",
-    "bezier_matrix",
-    "bezier_points",
-    "bezier_through_points",
-    "BezierSpline",
-    "BLENDED_PARABOLA_MATRIX",
-    "blended_parabolas",
-    "catmull_rom",
-    "CATMULL_ROM_MATRIX",
-    "de_casteljau",
-    "END_CONDITIONS",
-    "evaluate_matrix_form",
-    "fcurve_handles",
-    "four_point_matrix",
-    "FOUR_POINT_THIRDS_MATRIX",
-    "HERMITE_MATRIX",
-    "hermite_spline",
-    "LINEAR_MATRIX",
-    "nonuniform_catmull_rom",
-    "power_basis",
-    "to_bezier",
-    "CubicFit",
-    "eased_kochanek_bartels",
-    "EasedSpline",
-    "fit_cubics",
-    "kochanek_bartels",
-    "RULES",
-    "segment_ease",
-    "tcb_keys",
-    "tcb_tangents",
-    "TCBKeys",
-    "QuaternionTCB",
-    "exp",
-    "log",
-    "ArcLengthTable",
-    "gauss_legendre",
-    "integrate",
-    "retime",
-    "segment_length",
-    "parabolic_ease",
-    "sine_ease",
-    "arc_length_table",
-    "follow_rotations",
-    "PATH_KINDS",
-    "path_spline",
-    "travel",
+    *_splines.__all__,
+    *_tcb.__all__,
+    *_quaternion_splines.__all__,
+    *_arclength.__all__,
+    *_easing.__all__,
+    *_paths.__all__,
 ]

@@ -38,80 +38,10 @@ from_matrix, hemisphere_of, inverse, multiply, norm, normalize, rotate_vectors,
 same_rotation, slerp, to_axis_angle, to_matrix, turn
 """
 
-from ._linalg import (
-    DEFAULT_RTOL,
-    determinant,
-    inverse,
-    LeastSquaresSolution,
-    lstsq_svd,
-    lu_factor,
-    lu_solve,
-    LUFactorization,
-    nearest_rotation,
-    solve,
-)
-from ._transforms import (
-    axis_angle_matrix,
-    homogeneous,
-    rotation_matrix_4x4,
-    scale_matrix,
-    skew_matrix,
-    transform_normals,
-    transform_points,
-    transform_vectors,
-    translation_matrix,
-    in_parent_space,
-)
-from ._geometry import (
-    ClosestPoints,
-    angle_between,
-    barycentric,
-    closest_points_between_lines,
-    coordinates_in_frame,
-    distance_point_to_line,
-    interior_angle,
-    length,
-    normalize,
-    polygon_area,
-    polygon_barycentric,
-    project_onto,
-    triangle_area,
-)
-from . import quaternions
+# Each private module lists its public names in its __all__; the package re-exports them.
+from . import _linalg, _transforms, _geometry, quaternions
+from ._linalg import *  # noqa: F403
+from ._transforms import *  # noqa: F403
+from ._geometry import *  # noqa: F403
 
-__all__ = [
-    "DEFAULT_RTOL",
-    "determinant",
-    "inverse",
-    "LeastSquaresSolution",
-    "lstsq_svd",
-    "lu_factor",
-    "lu_solve",
-    "LUFactorization",
-    "nearest_rotation",
-    "solve",
-    "axis_angle_matrix",
-    "homogeneous",
-    "rotation_matrix_4x4",
-    "scale_matrix",
-    "skew_matrix",
-    "transform_normals",
-    "transform_points",
-    "transform_vectors",
-    "translation_matrix",
-    "in_parent_space",
-    "ClosestPoints",
-    "angle_between",
-    "barycentric",
-    "closest_points_between_lines",
-    "coordinates_in_frame",
-    "distance_point_to_line",
-    "interior_angle",
-    "length",
-    "normalize",
-    "polygon_area",
-    "polygon_barycentric",
-    "project_onto",
-    "triangle_area",
-    "quaternions",
-]
+__all__ = [*_linalg.__all__, *_transforms.__all__, *_geometry.__all__, "quaternions"]

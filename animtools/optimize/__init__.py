@@ -16,38 +16,10 @@ Random-sampling optimisation of B.9 for objectives without useful derivatives
 ``SearchResult``, ``differential_evolution``, ``random_restart_search``
 """
 
-from ._minimize import (
-    OptimizeResult,
-    ConstrainedResult,
-    gradient_descent,
-    conjugate_gradient,
-    newton,
-    lagrange_equality,
-)
-from ._linear_program import (
-    InfeasibleProblemError,
-    LinearProgramResult,
-    UnboundedProblemError,
-    linprog,
-)
-from ._stochastic_search import (
-    SearchResult,
-    differential_evolution,
-    random_restart_search,
-)
+# Each private module lists its public names in its __all__; the package re-exports them.
+from . import _minimize, _linear_program, _stochastic_search
+from ._minimize import *  # noqa: F403
+from ._linear_program import *  # noqa: F403
+from ._stochastic_search import *  # noqa: F403
 
-__all__ = [
-    "OptimizeResult",
-    "ConstrainedResult",
-    "gradient_descent",
-    "conjugate_gradient",
-    "newton",
-    "lagrange_equality",
-    "InfeasibleProblemError",
-    "LinearProgramResult",
-    "UnboundedProblemError",
-    "linprog",
-    "SearchResult",
-    "differential_evolution",
-    "random_restart_search",
-]
+__all__ = [*_minimize.__all__, *_linear_program.__all__, *_stochastic_search.__all__]
