@@ -199,10 +199,25 @@ def blender_name(name):
 
 def poll_object_mode(cls, context):
     """Operators that add or key objects run in Object Mode only."""
-    if context.mode != 'OBJECT':
-        cls.poll_message_set("Switch to Object Mode first")
-        return False
-    return True
+    return poll_modes(cls, context, {'OBJECT'})
+
+
+#: What to tell a user in each mode an operator does not run in.
+_MODE_NAMES = {'OBJECT': "Object Mode", 'POSE': "Pose Mode", 'EDIT_MESH': "Edit Mode"}
+
+
+def poll_modes(cls, context, modes):
+    """True in one of ``modes`` (``context.mode`` values); else the poll message names them."""
+    if context.mode in modes:
+        return True
+    wanted = " or ".join(_MODE_NAMES.get(mode, mode.title()) for mode in sorted(modes))
+    cls.poll_message_set(f"Switch to {wanted} first")
+    return False
+
+
+def count_noun(count, singular, plural=None):
+    """``count`` and the noun that agrees with it: "1 mesh", "3 meshes", "0 keys"."""
+    return f"{count} {singular if count == 1 else (plural or singular + 's')}"
 
 
 #: The largest single-precision float: Blender stores float properties, locations and keys in float32.
@@ -237,32 +252,107 @@ def transform_points(ob, local):
 
 
 def ensure_collection(context, name):
-    """A collection called ``name`` linked under the scene, created if missing."""
-    collection = bpy.data.collections.get(name)
+    """A local collection called ``name`` linked under the scene, created if missing.
+
+    A collection of that name linked from a library cannot take new
+    objects, so a local one is made beside it.
+    """
+    collection = next((c for c in bpy.data.collections if c.name == name and c.library is None), None)
     if collection is None:
         collection = bpy.data.collections.new(name)
-    if collection.name not in context.scene.collection.children:
+    if collection not in context.scene.collection.children_recursive:
         context.scene.collection.children.link(collection)
     return collection
 
 
+def output_collection(context):
+    """The collection every object AnimTools creates goes into: the add-on preference "Output Collection"."""
+    name = preferences(context).collection_name.strip() or "AnimTools"
+    return ensure_collection(context, name)
+
+
+def check_output_included(context, collection):
+    """Refuse when ``collection`` is excluded from the view layer: objects in it cannot be made
+    active or edited, which operators that build armatures need."""
+    def excluded(layer, above=False):
+        here = above or layer.exclude
+        if layer.collection == collection:
+            return here
+        return any(excluded(child, here) for child in layer.children)
+
+    if excluded(context.view_layer.layer_collection):
+        raise OperatorInputError(
+            f"The output collection {collection.name!r} is excluded from the view layer;"
+            " tick it in the Outliner (or choose another Output Collection in the add-on preferences)")
+
+
 def check_editable(id_data):
     """Refuse to write into linked (library) data, which Blender would not save."""
+    problem = not_editable(id_data)
+    if problem:
+        raise OperatorInputError(problem)
+
+
+def not_editable(id_data):
+    """Why ``id_data`` cannot be changed (linked, or a library override Blender keeps read-only), or ''."""
     if id_data.library is not None:
-        raise OperatorInputError(f"{id_data.name!r} is linked from {id_data.library.filepath}; make it local first")
+        return f"{id_data.name!r} is linked from {id_data.library.filepath}; make it local first"
+    override = getattr(id_data, "override_library", None)
+    if override is not None and override.is_system_override:
+        return (f"{id_data.name!r} is a library override that is not editable;"
+                " make it editable first (the Library Override menu of the Outliner)")
+    return ""
+
+
+def check_unlocked(ob, data_path):
+    """Refuse to key a transform channel (``location``, ``rotation_euler``, ``rotation_quaternion``,
+    ``scale``) that the user locked with the padlocks of the Transform panel."""
+    locks = {
+        "location": tuple(ob.lock_location),
+        "rotation_euler": tuple(ob.lock_rotation),
+        "rotation_quaternion": tuple(ob.lock_rotation) + ((ob.lock_rotation_w,) if ob.lock_rotations_4d else ()),
+        "scale": tuple(ob.lock_scale),
+    }[data_path]
+    if any(locks):
+        what = data_path.split("_")[0]
+        raise OperatorInputError(f"{ob.name!r} has its {what} locked; unlock it in the Transform panel"
+                                 " (the padlocks) to key it")
+
+
+def is_blend_relative(filepath):
+    """Whether ``filepath`` is relative to the .blend ("//...")."""
+    return filepath.startswith("//")
+
+
+def unsaved_fallback(filepath):
+    """``filepath`` with a leading "//" made absolute in Blender's temporary folder when the
+    .blend has not been saved (so "//" has no folder yet), as Blender's own caches do; other
+    paths unchanged.  The temporary folder is removed when Blender quits."""
+    if is_blend_relative(filepath) and not bpy.data.filepath:
+        return os.path.normpath(os.path.join(bpy.app.tempdir, filepath[2:].lstrip("/\\")))
+    return filepath
+
+
+def temporary_folder_note():
+    """What an operator tells the user when :func:`unsaved_fallback` moved its output."""
+    return (f"The .blend is not saved yet, so '//' went to Blender's temporary folder {bpy.app.tempdir}"
+            " (deleted when Blender quits); save the .blend and bake again to keep the files beside it")
 
 
 def output_path(filepath, extension):
     """An absolute output path: ``//`` resolved against the .blend, ``extension`` added when missing.
 
     A folder, a read-only file or a missing folder is refused here, before
-    any work is done.
+    any work is done.  A file the user exports must outlive the session, so
+    a ``//`` path in an unsaved .blend is refused rather than written to
+    the temporary folder.
     """
     if not filepath.strip():
         raise OperatorInputError("No output file given")
     path = bpy.path.abspath(filepath)
-    if filepath.startswith("//") and not bpy.data.filepath:
-        raise OperatorInputError(f"{filepath!r} is relative to the .blend, which has not been saved yet")
+    if is_blend_relative(filepath) and not bpy.data.filepath:
+        raise OperatorInputError(f"{filepath!r} is relative to the .blend, which has not been saved yet;"
+                                 " save the .blend first or choose a folder")
     if os.path.isdir(path):
         raise OperatorInputError(f"{path!r} is a folder; give a file name")
     if not path.lower().endswith(extension):

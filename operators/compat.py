@@ -1,12 +1,13 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Everything that differs between the supported Blender versions (4.2 to 5.0).
+"""Everything that differs between the supported Blender versions (4.2 to 5.3).
 
 This is the only module that looks at ``bpy.app.version``.  Mostly that is
 animation data: Blender 4.2 and 4.3 keep F-curves on ``Action.fcurves``;
 4.4 introduced slotted actions (slot, layer, keyframe strip, channelbag) and
 5.0 removed ``Action.fcurves``.  Everything else asks this module for the
 F-curves that animate one ID and never touches an Action's layout itself.
-File path properties are the other difference: see :func:`file_path_property`.
+File path properties are another difference (:func:`file_path_property`), and
+where registered property values are stored (:func:`registered_properties`).
 """
 
 import bpy
@@ -21,6 +22,36 @@ ID_NAME_BYTES = bpy.types.ID.bl_rna.properties["name"].length_max - 1
 # "//" (relative to the .blend) path; 4.2 does not know the option.
 _BLEND_RELATIVE = ({'PATH_SUPPORTS_BLEND_RELATIVE'}
                    if "is_path_supports_blend_relative" in bpy.types.Property.bl_rna.properties else set())
+
+
+#: Whether a property may carry a Python callback (a picker's ``poll``).  The
+#: bpy module of Blender 4.2 crashes in interpreter shutdown when one is
+#: registered, and that of 4.5 can hang there; the module has no UI whose
+#: pickers a poll would filter, so there properties go without.  Blender
+#: executables, and the bpy module from 5.0, run them fine.
+PROPERTY_CALLBACKS = bool(bpy.app.binary_path) or bpy.app.version >= (5, 0, 0)
+
+
+def object_pointer(poll, **settings):
+    """A PointerProperty to an object whose picker offers only the objects ``poll(owner, ob)`` accepts
+    (where :data:`PROPERTY_CALLBACKS` allows; the operators check the choice either way)."""
+    if PROPERTY_CALLBACKS:
+        settings["poll"] = poll
+    return bpy.props.PointerProperty(type=bpy.types.Object, **settings)
+
+
+def registered_properties(id_data):
+    """Where ``id_data`` stores the values of properties registered with bpy.props, as a mapping
+    (None when it stores none yet).
+
+    Blender 5.0 keeps them apart from the user's custom properties
+    (``ID.bl_system_properties_get``); earlier versions keep both in the ID
+    itself.  Reading the raw value is how a setting whose type changed is
+    upgraded from an older file.
+    """
+    if hasattr(id_data, "bl_system_properties_get"):
+        return id_data.bl_system_properties_get()
+    return id_data
 
 
 def file_path_property(**settings):

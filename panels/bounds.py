@@ -14,12 +14,11 @@ class ANIMTOOLS_PT_view3d_bounds(SidebarTab, bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        draw_tool(layout, context, "animtools.convex_hull", "B.2.10")
-        draw_tool(layout, context, "animtools.bounding_sphere", "Fig. B.23")
-        draw_tool(layout, context, "animtools.bounding_box", "B.2.10")
-        draw_tool(layout, context, "animtools.bounding_slabs", "Eq. B.32")
+        for operator in ("animtools.convex_hull", "animtools.bounding_sphere", "animtools.bounding_box",
+                         "animtools.bounding_slabs"):
+            draw_tool(layout, context, operator)
         column = layout.column(align=True)
-        column.label(text="Game-engine colliders:")
+        column.label(text="Game-Engine Colliders")
         row = column.row(align=True)
         row.operator("animtools.convex_hull", text="UCX").prefix = "UCX_"
         row.operator("animtools.bounding_box", text="UBX").prefix = "UBX_"

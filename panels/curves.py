@@ -3,8 +3,9 @@
 
 import bpy
 
-from ..operators.curves import tcb_solve
-from ._common import SidebarTab, draw_tool
+from ..operators._common import count_noun
+from ..operators.curves import channels, tcb_solve
+from ._common import SidebarTab, draw_tool, split_layout
 
 
 class ANIMTOOLS_PT_view3d_curves(SidebarTab, bpy.types.Panel):
@@ -14,9 +15,9 @@ class ANIMTOOLS_PT_view3d_curves(SidebarTab, bpy.types.Panel):
     bl_parent_id = "ANIMTOOLS_PT_view3d"
 
     def draw(self, context):
-        draw_tool(self.layout, context, "animtools.tcb_interpolate", "Eq. B.88")
+        draw_tool(self.layout, context, "animtools.tcb_interpolate")
         self.layout.operator("animtools.tcb_refresh")
-        draw_tool(self.layout, context, "animtools.spline_path", "B.5")
+        draw_tool(self.layout, context, "animtools.spline_path")
 
 
 class ANIMTOOLS_PT_graph_editor(SidebarTab, bpy.types.Panel):
@@ -30,8 +31,9 @@ class ANIMTOOLS_PT_graph_editor(SidebarTab, bpy.types.Panel):
         if fcurve is None:
             layout.label(text="No active F-curve")
         else:
-            layout.label(text=f"{fcurve.data_path}[{fcurve.array_index}]: {len(fcurve.keyframe_points)} keys")
-        draw_tool(layout, context, "animtools.bake_slerp", "B.3.4")
+            layout.label(text=f"{channels.channel_label(fcurve)}: {count_noun(len(fcurve.keyframe_points), 'key')}",
+                         icon='FCURVE')
+        draw_tool(layout, context, "animtools.bake_slerp")
 
 
 class ANIMTOOLS_PT_graph_editor_tcb(SidebarTab, bpy.types.Panel):
@@ -42,7 +44,7 @@ class ANIMTOOLS_PT_graph_editor_tcb(SidebarTab, bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        draw_tool(layout, context, "animtools.tcb_interpolate", "Eq. B.88")
+        draw_tool(layout, context, "animtools.tcb_interpolate")
         layout.operator("animtools.tcb_refresh")
         fcurve = context.active_editable_fcurve
         if fcurve is None:
@@ -51,21 +53,22 @@ class ANIMTOOLS_PT_graph_editor_tcb(SidebarTab, bpy.types.Panel):
         if record is None:
             layout.label(text="The active F-curve has no TCB keys")
             return
-        column = layout.column(align=True)
-        column.use_property_split = True
+        column = split_layout(layout.column())
         column.prop(record, "rule")
         column.prop(record, "end")
         column.prop(record, "tolerance")
         if len(record.inserted):
-            layout.label(text=f"Ease: {len(record.inserted)} added keys, error {record.max_error:.2g}")
+            layout.label(text=f"Ease: {count_noun(len(record.inserted), 'added key')}, "
+                              f"error {record.max_error:.2g}")
         key = tcb_solve.active_key(fcurve, record, context.scene.frame_current)
         if key is None:
             layout.label(text="Select a TCB key to edit it")
             return
         box = layout.box()
-        box.label(text=f"Key at frame {key.frame:g}")
+        box.label(text=f"Key at Frame {key.frame:g}")
+        column = split_layout(box.column())
         for name in tcb_solve.PARAMETERS:
-            box.prop(key, name, slider=True)
+            column.prop(key, name, slider=True)
 
 
 classes = (ANIMTOOLS_PT_view3d_curves, ANIMTOOLS_PT_graph_editor, ANIMTOOLS_PT_graph_editor_tcb)

@@ -6,23 +6,37 @@ import bpy
 from ..animtools.kinematics import PRESETS
 from ..operators import _common, _names
 from ..operators.kinematics import dh_data, dh_rig
-from ._common import SidebarTab, draw_tool
+from ..operators.kinematics.dh_table import preset_label
+from ._common import SidebarTab, draw_reference, draw_tool, split_layout
+
+#: The DH table's columns and their share of the row, shared by the heading and the rows.
+COLUMNS = (("Name", 0.28), ("Type", 0.12), ("a", 0.15), ("alpha", 0.15), ("d", 0.15), ("theta", 0.15))
+
+
+def table_columns(layout):
+    """One sub-layout per column of :data:`COLUMNS`, side by side in ``layout``."""
+    cells, rest, left = [], layout, 1.0
+    for _, share in COLUMNS[:-1]:
+        split = rest.split(factor=share / left, align=True)
+        cells.append(split.column(align=True))
+        rest, left = split, left - share
+    cells.append(rest.column(align=True))
+    return cells
 
 
 class ANIMTOOLS_UL_dh_joints(bpy.types.UIList):
-    """One row per DH joint: name, type and its four parameters."""
+    """One row per DH joint: name, type and its four parameters, under the headings of :data:`COLUMNS`."""
 
     def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
-        type_icon = 'DRIVER_ROTATIONAL_DIFFERENCE' if item.joint_type == 'REVOLUTE' else 'EMPTY_SINGLE_ARROW'
         if self.layout_type in {'DEFAULT', 'COMPACT'}:
-            row = layout.row(align=True)
-            name = row.row(align=True)
+            name, kind, *fields = table_columns(layout)
             name.alert = not _names.fits(item.name.strip())  # the build would refuse it
-            name.prop(item, "name", text="", emboss=False, icon=type_icon)
-            for field in ("a", "alpha", "d", "theta"):
-                row.prop(item, field, text="", emboss=False)
+            name.prop(item, "name", text="", emboss=False)
+            kind.prop(item, "joint_type", text="", icon_only=True, emboss=False)
+            for cell, field in zip(fields, ("a", "alpha", "d", "theta")):
+                cell.prop(item, field, text="", emboss=False)
         else:
-            layout.label(text="", icon=type_icon)
+            layout.label(text="", icon=dh_data.TYPE_ITEMS[0 if item.joint_type == 'REVOLUTE' else 1][3])
 
 
 class ANIMTOOLS_MT_dh_new_armature(bpy.types.Menu):
@@ -32,8 +46,9 @@ class ANIMTOOLS_MT_dh_new_armature(bpy.types.Menu):
     bl_idname = "ANIMTOOLS_MT_dh_new_armature"
 
     def draw(self, context):
-        for key, chain in PRESETS.items():
-            self.layout.operator("animtools.dh_build_armature", text=chain.name).source = _common.blender_name(key)
+        for key in PRESETS:
+            button = self.layout.operator("animtools.dh_build_armature", text=preset_label(key))
+            button.source = _common.blender_name(key)
         self.layout.separator()
         self.layout.operator("animtools.dh_import", text="From File...")
 
@@ -45,42 +60,34 @@ class ANIMTOOLS_MT_dh_presets(bpy.types.Menu):
     bl_idname = "ANIMTOOLS_MT_dh_presets"
 
     def draw(self, context):
-        for key, chain in PRESETS.items():
-            self.layout.operator("animtools.dh_load_preset", text=chain.name).preset = _common.blender_name(key)
+        for key in PRESETS:
+            self.layout.operator("animtools.dh_load_preset", text=preset_label(key)).preset = _common.blender_name(key)
 
 
 def _draw_active_joint(layout, row):
     box = layout.box()
-    name = box.row()
+    column = split_layout(box.column())
+    name = column.row()
     name.alert = not _names.fits(row.name.strip())
     name.prop(row, "name")
     if name.alert:
-        box.label(text=f"Bone names hold {_names.MAX_NAME_BYTES} bytes; this is {_names.byte_length(row.name.strip())}",
-                  icon='ERROR')
-    box.prop(row, "joint_type")
-    grid = box.grid_flow(columns=2, align=True)
+        length = _names.byte_length(row.name.strip())
+        column.label(text=f"Bone names hold {_names.MAX_NAME_BYTES} bytes; this is {length}", icon='ERROR')
+    column.prop(row, "joint_type")
+    values = column.column(align=True)
     for field in ("a", "alpha", "d", "theta"):
-        grid.prop(row, field)
-    limits = box.row(align=True)
-    limits.prop(row, "use_limits")
-    sub = limits.row(align=True)
-    sub.active = row.use_limits
-    fields = ("min_angle", "max_angle") if row.joint_type == 'REVOLUTE' else ("min_distance", "max_distance")
-    for field in fields:
-        sub.prop(row, field)
+        values.prop(row, field)
+    column.prop(row, "use_limits")
+    limits = column.column(align=True)
+    limits.active = row.use_limits
+    low, high = ("min_angle", "max_angle") if row.joint_type == 'REVOLUTE' else ("min_distance", "max_distance")
+    limits.prop(row, low)
+    limits.prop(row, high)
 
 
-def _draw_joint_values(layout, ob):
-    dh = ob.animtools_dh
-    column = layout.column(align=True)
-    column.label(text="Joint Variables:")
-    for row in dh.joints:
-        bone = ob.pose.bones.get(row.bone) if row.bone else None
-        if bone is None:
-            column.label(text="Build the armature to pose it", icon='INFO')
-            return
-        prop, index = dh_rig.channel(row.joint_type)
-        column.prop(bone, prop, index=index, text=row.name)
+def _dh_table(context):
+    ob = context.active_object
+    return dh_data.table(ob) if ob is not None else None
 
 
 class ANIMTOOLS_PT_view3d_kinematics(SidebarTab, bpy.types.Panel):
@@ -92,15 +99,18 @@ class ANIMTOOLS_PT_view3d_kinematics(SidebarTab, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         layout.menu("ANIMTOOLS_MT_dh_new_armature", icon='ARMATURE_DATA')
-        ob = context.active_object
-        dh = dh_data.table(ob)
+        dh = _dh_table(context)
         if dh is None:
-            layout.label(text="Select an armature to edit its DH table")
+            layout.label(text="Select an armature for its DH table")
             return
-        layout.prop(dh, "chain_name")
-        layout.prop(dh, "convention")
+        settings = split_layout(layout.column())
+        settings.prop(dh, "chain_name")
+        settings.prop(dh, "convention")
         row = layout.row()
-        row.template_list("ANIMTOOLS_UL_dh_joints", "", dh, "joints", dh, "active_index", rows=4)
+        table = row.column()
+        for cell, (heading, _) in zip(table_columns(table.row()), COLUMNS):
+            cell.label(text=heading)
+        table.template_list("ANIMTOOLS_UL_dh_joints", "", dh, "joints", dh, "active_index", rows=4)
         buttons = row.column(align=True)
         buttons.operator("animtools.dh_joint_add", icon='ADD', text="")
         buttons.operator("animtools.dh_joint_remove", icon='REMOVE', text="")
@@ -111,26 +121,60 @@ class ANIMTOOLS_PT_view3d_kinematics(SidebarTab, bpy.types.Panel):
         buttons.menu("ANIMTOOLS_MT_dh_presets", icon='PRESET', text="")
         if 0 <= dh.active_index < len(dh.joints):
             _draw_active_joint(layout, dh.joints[dh.active_index])
-        draw_tool(layout, context, "animtools.dh_build_armature", "Eq. B.63").source = 'ACTIVE'
+        draw_tool(layout, context, "animtools.dh_build_armature").source = 'ACTIVE'
         row = layout.row(align=True)
         row.operator("animtools.dh_import", icon='IMPORT', text="Import")
         row.operator("animtools.dh_export", icon='EXPORT', text="Export")
         layout.operator("animtools.dh_from_axes")
-        if len(dh.joints):
-            _draw_joint_values(layout, ob)
-        box = layout.box()
-        box.label(text="Inverse Kinematics (B.1.2)")
-        box.prop(dh, "ik_target")
-        box.prop(dh, "ik_orientation")
+
+
+class _DHSubpanel(SidebarTab):
+    bl_space_type = 'VIEW_3D'
+    bl_parent_id = "ANIMTOOLS_PT_view3d_kinematics"
+
+    @classmethod
+    def poll(cls, context):
+        dh = _dh_table(context)
+        return dh is not None and len(dh.joints) > 0
+
+
+class ANIMTOOLS_PT_view3d_kinematics_joints(_DHSubpanel, bpy.types.Panel):
+    bl_label = "Joint Variables"
+    bl_idname = "ANIMTOOLS_PT_view3d_kinematics_joints"
+
+    def draw(self, context):
+        ob = context.active_object
+        column = split_layout(self.layout.column(align=True))
+        for row in ob.animtools_dh.joints:
+            bone = ob.pose.bones.get(row.bone) if row.bone else None
+            if bone is None:
+                self.layout.label(text="Build the armature to pose it", icon='INFO')
+                return
+            prop, index = dh_rig.channel(row.joint_type)
+            column.prop(bone, prop, index=index, text=row.name)
+
+
+class ANIMTOOLS_PT_view3d_kinematics_ik(_DHSubpanel, bpy.types.Panel):
+    bl_label = "Inverse Kinematics"
+    bl_idname = "ANIMTOOLS_PT_view3d_kinematics_ik"
+
+    def draw(self, context):
+        layout = self.layout
+        dh = _dh_table(context)
+        settings = split_layout(layout.column())
+        settings.prop(dh, "ik_target", text="Target")
+        settings.prop(dh, "ik_orientation")
         target = dh.ik_target.name if dh.ik_target else ""
-        row = box.row(align=True)
+        column = layout.column(align=True)
+        row = column.row(align=True)
         solve = row.operator("animtools.dh_solve_ik", text="Solve")
         solve.target, solve.orientation, solve.bake = target, dh.ik_orientation, False
         bake = row.operator("animtools.dh_solve_ik", text="Bake Range")
         bake.target, bake.orientation, bake.bake = target, dh.ik_orientation, True
         bake.frame_start, bake.frame_end = context.scene.frame_start, context.scene.frame_end
+        draw_reference(column, context, "animtools.dh_solve_ik")
 
 
 classes = (ANIMTOOLS_UL_dh_joints, ANIMTOOLS_MT_dh_new_armature, ANIMTOOLS_MT_dh_presets,
-           ANIMTOOLS_PT_view3d_kinematics)
+           ANIMTOOLS_PT_view3d_kinematics, ANIMTOOLS_PT_view3d_kinematics_joints, ANIMTOOLS_PT_view3d_kinematics_ik)
 register, unregister = bpy.utils.register_classes_factory(classes)

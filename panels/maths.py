@@ -13,8 +13,8 @@ class ANIMTOOLS_PT_view3d_transforms(SidebarTab, bpy.types.Panel):
     bl_parent_id = "ANIMTOOLS_PT_view3d"
 
     def draw(self, context):
-        draw_tool(self.layout, context, "animtools.closest_points", "Eq. B.30")
-        draw_tool(self.layout, context, "animtools.bake_slerp", "B.3.4")
+        draw_tool(self.layout, context, "animtools.closest_points")
+        draw_tool(self.layout, context, "animtools.bake_slerp")
 
 
 register, unregister = bpy.utils.register_classes_factory((ANIMTOOLS_PT_view3d_transforms,))

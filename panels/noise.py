@@ -3,9 +3,10 @@
 
 import bpy
 
+from ..operators import _common
 from ..operators.noise.preview import stale_previews
 from ..operators.noise.settings import copy_settings
-from ._common import SidebarTab, draw_tool
+from ._common import SidebarTab, draw_tool, split_layout
 
 
 class ANIMTOOLS_PT_view3d_noise(SidebarTab, bpy.types.Panel):
@@ -13,31 +14,36 @@ class ANIMTOOLS_PT_view3d_noise(SidebarTab, bpy.types.Panel):
     bl_idname = "ANIMTOOLS_PT_view3d_noise"
     bl_space_type = 'VIEW_3D'
     bl_parent_id = "ANIMTOOLS_PT_view3d"
+    bl_options = {'DEFAULT_CLOSED'}
 
     def draw(self, context):
         layout = self.layout
         noise = context.scene.animtools_noise
-        column = layout.column(align=True)
+        settings = split_layout(layout.column())
         for name in ("mode", "amplitude", "frequency", "octaves", "seed", "speed", "loop_period"):
-            column.prop(noise, name)
-        row = layout.row(align=True)
-        row.prop(noise, "frame_start")
-        row.prop(noise, "frame_end")
-        layout.prop(noise, "direction")
-        layout.prop(noise, "space")
-        layout.prop(noise, "vertex_group")
-        layout.prop(noise, "output")
+            settings.prop(noise, name)
+        frames = settings.column(align=True)
+        frames.prop(noise, "frame_start", text="Frame Start")
+        frames.prop(noise, "frame_end", text="End")
+        settings.prop(noise, "direction")
+        settings.prop(noise, "space")
+        ob = context.active_object
+        if ob is not None and ob.type == 'MESH':
+            settings.prop_search(noise, "vertex_group", ob, "vertex_groups")
+        else:
+            settings.prop(noise, "vertex_group")
+        settings.prop(noise, "output")
         if noise.output == 'PC2':
-            layout.prop(noise, "filepath")
+            settings.prop(noise, "filepath")
+            if _common.unsaved_fallback(noise.filepath) != noise.filepath:
+                settings.label(text="Save the .blend to keep the caches", icon='INFO')
         layout.operator("animtools.noise_preview", text="Hide Preview" if noise.preview else "Preview Frame",
                         depress=noise.preview)
         problem = stale_previews.get(context.scene.name_full) if noise.preview else None
         if problem:
             layout.label(text=f"Preview not updated: {problem}", icon='ERROR')
-        bake = draw_tool(layout, context, "animtools.bake_noise_displacement", "B.6.1-B.6.2")
-        copy_settings(noise, bake)
-        wobble = draw_tool(layout, context, "animtools.bake_noise_transform", "B.6")
-        copy_settings(noise, wobble)
+        copy_settings(noise, draw_tool(layout, context, "animtools.bake_noise_displacement"))
+        copy_settings(noise, draw_tool(layout, context, "animtools.bake_noise_transform"))
 
 
 classes = (ANIMTOOLS_PT_view3d_noise,)

@@ -4,6 +4,7 @@
 import bpy
 
 from ..operators._common import ADDON_PACKAGE
+from ._common import split_layout
 
 
 class ANIMTOOLS_AddonPreferences(bpy.types.AddonPreferences):
@@ -11,14 +12,14 @@ class ANIMTOOLS_AddonPreferences(bpy.types.AddonPreferences):
 
     collection_name: bpy.props.StringProperty(
         name="Output Collection", default="AnimTools",
-        description="Collection that receives the objects AnimTools creates")
+        description="Collection that receives every object AnimTools creates (made under the scene if missing)")
     show_equations: bpy.props.BoolProperty(
         name="Show Equation References", default=True,
-        description="Show which equation of Parent's Appendix B each tool implements")
+        description="Show under each button which part of Parent's Appendix B it implements"
+                    " (the tooltips always say)")
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
+        layout = split_layout(self.layout)
         layout.prop(self, "collection_name")
         layout.prop(self, "show_equations")
 

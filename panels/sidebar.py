@@ -3,6 +3,7 @@
 
 import bpy
 
+from ..operators._common import count_noun
 from ._common import SidebarTab
 
 
@@ -12,8 +13,7 @@ class ANIMTOOLS_PT_view3d(SidebarTab, bpy.types.Panel):
     bl_space_type = 'VIEW_3D'
 
     def draw(self, context):
-        selected = len(context.selected_objects)
-        self.layout.label(text=f"{selected} object{'s' if selected != 1 else ''} selected")
+        self.layout.label(text=f"{count_noun(len(context.selected_objects), 'object')} selected")
 
 
 register, unregister = bpy.utils.register_classes_factory((ANIMTOOLS_PT_view3d,))

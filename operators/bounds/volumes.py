@@ -2,8 +2,11 @@
 """Bounding volumes of selected meshes as new objects (B.2.10).
 
 Every operator reads world-space vertices in bulk, asks the core for the
-volume, and writes a new object into the "AnimTools Bounds" collection.
-Source objects are never modified.
+volume, and writes a new object named after its source and kind
+(``Cube_hull``, ``Cube_sphere``, ``Cube_box``, ``Cube_kdop18``;
+``Selection_hull`` for one volume around the whole selection) into the
+output collection of the add-on preferences.  Source objects are never
+modified.
 """
 
 import bmesh
@@ -13,13 +16,16 @@ import numpy as np
 from ...animtools import bounds
 from .. import _common, _mesh, _names, _results, compat
 
-COLLECTION = "AnimTools Bounds"
 COLLIDER_PREFIXES = ("UCX_", "UBX_", "USP_")
+#: The source name of one volume around the whole selection (``group='ALL'``).
+SELECTION_NAME = "Selection"
 GROUP_ITEMS = [
     ('EACH', "Each Object", "One volume per selected mesh"),
     ('ALL', "Whole Selection", "One volume around every selected mesh"),
 ]
-KDOP_ITEMS = [(str(k), f"{k}-DOP", f"The standard {k} planes") for k in (6, 14, 18, 26)]
+KDOP_ITEMS = [(str(k), f"{k}-DOP", f"{k} planes: {description}") for k, description in (
+    (6, "the three axes (an axis-aligned box)"), (14, "the axes and the four cube diagonals"),
+    (18, "the axes and the six edge diagonals"), (26, "the axes, the cube diagonals and the edge diagonals"))]
 
 
 def _source_objects(context, names):
@@ -58,13 +64,17 @@ PROGRESS_TICKS = 1000
 HULL_VERTEX_LIMIT = 500_000
 
 
-def _output_name(prefix, source_name):
-    """The name of the volume made for ``source_name``, within Blender's name length."""
+def _output_name(prefix, source_name, suffix):
+    """The name of the volume made for ``source_name``: ``<prefix><source>_<suffix>``, within
+    Blender's name length (the source name is shortened, never the kind)."""
     if prefix in COLLIDER_PREFIXES:
         # Unreal's collision convention: <prefix><render mesh name>_<number>.
         # A cut name would no longer match its render mesh, so it is refused.
         return _names.check(f"{prefix}{source_name}_00", f"the collider of {source_name!r}", compat.ID_NAME_BYTES)
-    return _names.truncated(f"{prefix}{source_name}", compat.ID_NAME_BYTES)
+    ending = f"_{suffix}"
+    room = compat.ID_NAME_BYTES - _names.byte_length(prefix + ending)
+    name = f"{prefix}{_names.truncated(source_name, max(room, 0))}{ending}"
+    return _names.truncated(name, compat.ID_NAME_BYTES)  # a prefix longer than a name holds is cut
 
 
 class BoundsOperator:
@@ -72,13 +82,22 @@ class BoundsOperator:
 
     bl_options = {'REGISTER', 'UNDO'}
 
-    objects: bpy.props.StringProperty(name="Objects", description="Comma-separated mesh names (empty: selection)")
-    group: bpy.props.EnumProperty(name="Volumes", items=GROUP_ITEMS, default='EACH')
+    #: Names the volume (``<source>_<suffix>``) and the report ("1 bounding box", "2 bounding boxes").
+    suffix = ""
+    noun = ("", "")
+
+    objects: bpy.props.StringProperty(
+        name="Objects", description="Comma-separated mesh names (empty: the selected meshes); "
+                                    "quote a name holding a comma: \"Rock, big\"")
+    group: bpy.props.EnumProperty(name="Volumes", items=GROUP_ITEMS, default='EACH',
+                                  description="One volume per mesh, or one around them all")
     use_modifiers: bpy.props.BoolProperty(name="Modifiers", default=True,
                                           description="Bound the mesh with its modifiers applied")
     parent: bpy.props.BoolProperty(name="Parent to Source", default=False,
                                    description="Parent each volume to its source object, keeping it in place")
-    prefix: bpy.props.StringProperty(name="Prefix", default="", description="Name prefix, e.g. UCX_ for game-engine colliders")
+    prefix: bpy.props.StringProperty(
+        name="Prefix", default="",
+        description="Name prefix; UCX_, UBX_ or USP_ name game-engine colliders UCX_<mesh>_00 as Unreal expects")
 
     poll = classmethod(_common.poll_object_mode)
 
@@ -86,9 +105,9 @@ class BoundsOperator:
     def execute(self, context):
         meshes, skipped = _source_objects(context, self.objects)
         groups = ([(ob.name, [ob]) for ob in meshes] if self.group == 'EACH'
-                  else [("Selection", meshes)])
+                  else [(SELECTION_NAME, meshes)])
         for name, _ in groups:
-            _output_name(self.prefix, name)  # a name that cannot be made is refused before any work
+            _output_name(self.prefix, name, self.suffix)  # a name that cannot be made is refused before any work
         # The bar runs over PROGRESS_TICKS per volume; the core reports its
         # own progress within each, and a cancel stops it (nothing is made).
         ticks = PROGRESS_TICKS
@@ -110,17 +129,17 @@ class BoundsOperator:
                 results.append((name, members, result))
                 progress.update((step + 1) * ticks)
 
-        collection = _common.ensure_collection(context, COLLECTION)
+        collection = _common.output_collection(context)
         created = []
         for name, members, result in results:
-            ob = self.build(_output_name(self.prefix, name), result, collection)
+            ob = self.build(_output_name(self.prefix, name, self.suffix), result, collection)
             _results.store(ob, _results.BOUNDING_VOLUME,
                            {**self.figures(result), "source": ", ".join(member.name for member in members)})
             if self.parent and len(members) == 1:
                 ob.parent = members[0]
                 ob.matrix_parent_inverse = members[0].matrix_world.inverted()
             created.append(ob)
-        message = f"Created {len(created)} {self.bl_label.lower()}(s)"
+        message = f"Created {_common.count_noun(len(created), *self.noun)} in {collection.name!r}"
         if skipped:
             message += f"; skipped non-meshes: {', '.join(skipped)}"
         self.report({'INFO'}, message)
@@ -140,18 +159,21 @@ class BoundsOperator:
 
 
 class ANIMTOOLS_OT_convex_hull(BoundsOperator, bpy.types.Operator):
-    """Create the convex hull of the selected meshes, with coplanar faces merged into polygons"""
+    """Create the convex hull of the selected meshes, with coplanar faces merged into polygons (B.2.10)"""
 
     bl_idname = "animtools.convex_hull"
     bl_label = "Convex Hull"
+    reference = "B.2.10"
+    suffix = "hull"
+    noun = ("convex hull", "convex hulls")
 
-    method: bpy.props.EnumProperty(name="Method", default='FAST', items=[
+    method: bpy.props.EnumProperty(name="Method", default='FAST', description="How the hull is found", items=[
         ('FAST', "Fast", "Quickhull, for real meshes"),
         ('GIFT_WRAP', "Gift Wrapping", "The book's method (B.2.10 steps 1-4): slow, kept as the reference"),
     ])
 
     tolerance: bpy.props.FloatProperty(
-        name="Flatness", default=1e-6, min=1e-12, max=1e-2, precision=8,
+        name="Flatness", default=1e-6, min=1e-12, max=1e-2, precision=7,
         description="Faces closer to coplanar than this fraction of the model's size merge into one polygon "
                     "(Blender stores coordinates in float32, so below about 1e-6 flat faces stay split)")
     max_vertices: bpy.props.IntProperty(
@@ -180,12 +202,16 @@ class ANIMTOOLS_OT_convex_hull(BoundsOperator, bpy.types.Operator):
 
 
 class ANIMTOOLS_OT_bounding_sphere(BoundsOperator, bpy.types.Operator):
-    """Create the bounding sphere of the selected meshes (an Empty with sphere display, and optionally a mesh)"""
+    """Create the bounding sphere of the selected meshes: an Empty with sphere display, and optionally a mesh
+    (Ritter's method: Fig. B.23)"""
 
     bl_idname = "animtools.bounding_sphere"
     bl_label = "Bounding Sphere"
+    reference = "Fig. B.23"
+    suffix = "sphere"
+    noun = ("bounding sphere", "bounding spheres")
 
-    method: bpy.props.EnumProperty(name="Method", default='EXACT', items=[
+    method: bpy.props.EnumProperty(name="Method", default='EXACT', description="How the sphere is found", items=[
         ('EXACT', "Exact", "The smallest sphere around every vertex"),
         ('RITTER', "Ritter", "Ritter's fast approximation (Fig. B.23), a few percent larger"),
     ])
@@ -199,7 +225,7 @@ class ANIMTOOLS_OT_bounding_sphere(BoundsOperator, bpy.types.Operator):
         radius = float(result.radius)
         center = np.asarray(result.center, dtype=np.float64)
         # The Empty's scale carries the radius and the shell's vertices sit
-        # a little over one radius from the centre; Blender keeps both in
+        # a little over one radius from the center; Blender keeps both in
         # float32, where anything larger becomes infinite.
         reach = radius * (np.linalg.norm(_unit_shell()[0], axis=1).max() if self.add_mesh else 1.0)
         extent = float(np.max(np.abs(center))) + reach if np.all(np.isfinite(center)) else np.inf
@@ -220,8 +246,9 @@ class ANIMTOOLS_OT_bounding_sphere(BoundsOperator, bpy.types.Operator):
         collection.objects.link(empty)
         if self.add_mesh:
             vertices, faces = _unit_shell()
-            mesh = _mesh.new_mesh(f"{name} mesh", vertices, faces)
-            shell_object = bpy.data.objects.new(f"{name} mesh", mesh)
+            mesh_name = _names.truncated(name, compat.ID_NAME_BYTES - len("_mesh")) + "_mesh"
+            mesh = _mesh.new_mesh(mesh_name, vertices, faces)
+            shell_object = bpy.data.objects.new(mesh_name, mesh)
             shell_object.display_type = 'WIRE'
             # A child of the Empty: its scale makes the unit shell enclose the sphere.
             shell_object.parent = empty
@@ -234,12 +261,15 @@ class ANIMTOOLS_OT_bounding_sphere(BoundsOperator, bpy.types.Operator):
 
 
 class ANIMTOOLS_OT_bounding_box(BoundsOperator, bpy.types.Operator):
-    """Create the axis-aligned or the smallest oriented bounding box of the selected meshes"""
+    """Create the axis-aligned or the smallest oriented bounding box of the selected meshes (B.2.10)"""
 
     bl_idname = "animtools.bounding_box"
     bl_label = "Bounding Box"
+    reference = "B.2.10"
+    suffix = "box"
+    noun = ("bounding box", "bounding boxes")
 
-    kind: bpy.props.EnumProperty(name="Kind", default='OBB', items=[
+    kind: bpy.props.EnumProperty(name="Kind", default='OBB', description="Which box", items=[
         ('AABB', "Axis Aligned", "Aligned with the world axes"),
         ('OBB', "Oriented", "The smallest box found over all orientations (never larger than the AABB)"),
     ])
@@ -257,12 +287,19 @@ class ANIMTOOLS_OT_bounding_box(BoundsOperator, bpy.types.Operator):
 
 
 class ANIMTOOLS_OT_bounding_slabs(BoundsOperator, bpy.types.Operator):
-    """Create the k-DOP (bounding slabs, Eq. B.32) of the selected meshes"""
+    """Create the k-DOP (bounding slabs: pairs of parallel planes, Eq. B.32) of the selected meshes"""
 
     bl_idname = "animtools.bounding_slabs"
     bl_label = "Bounding Slabs"
+    reference = "Eq. B.32"
+    noun = ("k-DOP", "k-DOPs")
 
-    directions: bpy.props.EnumProperty(name="Planes", items=KDOP_ITEMS, default='26')
+    directions: bpy.props.EnumProperty(name="Planes", items=KDOP_ITEMS, default='26',
+                                       description="How many planes bound the mesh")
+
+    @property
+    def suffix(self):
+        return f"kdop{self.directions}"
 
     def compute(self, points, progress):
         return bounds.kdop(points, int(self.directions))

@@ -15,19 +15,29 @@ import os
 
 import bpy
 import numpy as np
+from bpy.app.handlers import persistent
 from mathutils import Matrix
 
 from ...animtools import camera
 from .. import _common, _names, _results, compat
 
 DEFAULT_CAMERA = "Calibrated Camera"
+#: The scene's camera setting: an object picker; files saved before it was one hold the camera's name as text.
+CAMERA_SETTING = "animtools_calibration_camera"
+
+
+def _not_a_camera(point, ob):
+    """A calibration point may be any object but a camera (the camera is what is found)."""
+    return ob.type != 'CAMERA'
 
 
 class ANIMTOOLS_PG_calibration_point(bpy.types.PropertyGroup):
-    target: bpy.props.PointerProperty(name="Object", type=bpy.types.Object,
-                                      description="Object (usually an empty) at a known world position")
-    pixel_x: bpy.props.FloatProperty(name="X", precision=2, description="Pixel column, from the left edge")
-    pixel_y: bpy.props.FloatProperty(name="Y", precision=2, description="Pixel row, from the top edge")
+    target: compat.object_pointer(_not_a_camera, name="Object",
+                                  description="Object (usually an empty) at a known world position")
+    pixel_x: bpy.props.FloatProperty(name="X", precision=2, subtype='PIXEL',
+                                     description="Pixel column, from the left edge")
+    pixel_y: bpy.props.FloatProperty(name="Y", precision=2, subtype='PIXEL',
+                                     description="Pixel row, from the top edge")
 
 
 MAX_CSV_BYTES = 32 * 2 ** 20
@@ -190,11 +200,13 @@ CAMERA_SENSOR_MIN = bpy.types.Camera.bl_rna.properties["sensor_width"].hard_min
 
 
 class ANIMTOOLS_OT_calibrate_camera(bpy.types.Operator):
-    """Create or update a camera whose render puts each listed object on its pixel, and report the pixel error"""
+    """Create or update a camera whose render puts each listed object on its pixel, and report the pixel error
+    (B.11)"""
 
     bl_idname = "animtools.calibrate_camera"
     bl_label = "Calibrate Camera"
     bl_options = {'REGISTER', 'UNDO'}
+    reference = "B.11"
 
     camera: bpy.props.StringProperty(
         name="Camera", description=f"Camera object to update or create (empty: a new \"{DEFAULT_CAMERA}\")")
@@ -202,7 +214,7 @@ class ANIMTOOLS_OT_calibrate_camera(bpy.types.Operator):
         name="CSV File",
         description="Rows object_name,pixel_x,pixel_y (header optional); empty: the scene's calibration list")
     sensor_width: bpy.props.FloatProperty(name="Sensor Width", default=36.0, soft_min=1.0, soft_max=100.0,
-                                          unit='CAMERA', description="Sensor width in millimetres")
+                                          unit='CAMERA', description="Sensor width in millimeters")
     refine: bpy.props.BoolProperty(name="Refine", default=True,
                                    description="Minimise the pixel error after the linear solution")
     set_active: bpy.props.BoolProperty(name="Make Scene Camera", default=True,
@@ -212,7 +224,7 @@ class ANIMTOOLS_OT_calibrate_camera(bpy.types.Operator):
         description="Find the camera from random sets of 6 points and fit it to the points that agree "
                     "within the threshold, ignoring mismatched or mistyped pixels")
     ransac_threshold: bpy.props.FloatProperty(
-        name="Outlier Threshold", default=3.0, soft_min=0.01, soft_max=50.0, precision=2,
+        name="Outlier Threshold", default=3.0, soft_min=0.01, soft_max=50.0, precision=2, subtype='PIXEL',
         description="Reprojection error in pixels beyond which a point counts as an outlier (RANSAC)")
     ransac_seed: bpy.props.IntProperty(
         name="Seed", default=0, min=0,
@@ -240,7 +252,7 @@ class ANIMTOOLS_OT_calibrate_camera(bpy.types.Operator):
         if camera_ob is None:
             name = self.camera.strip() or DEFAULT_CAMERA
             camera_ob = bpy.data.objects.new(name, bpy.data.cameras.new(name))
-            scene.collection.objects.link(camera_ob)
+            _common.output_collection(context).objects.link(camera_ob)
         data = camera_ob.data
         data.type = 'PERSP'
         for key in ("sensor_fit", "sensor_width", "sensor_height", "lens", "shift_x", "shift_y"):
@@ -257,8 +269,10 @@ class ANIMTOOLS_OT_calibrate_camera(bpy.types.Operator):
             "calibration_warning": "; ".join(result.warnings)})
         if self.set_active:
             scene.camera = camera_ob
-        used = (f"{result.inlier_count} of {len(objects)} points ({len(objects) - result.inlier_count} "
-                "outliers)" if self.use_ransac else f"{len(objects)} points")
+        outliers = len(objects) - result.inlier_count
+        used = (f"{result.inlier_count} of {_common.count_noun(len(objects), 'point')} "
+                f"({_common.count_noun(outliers, 'outlier')})" if self.use_ransac
+                else _common.count_noun(len(objects), 'point'))
         self.report({'INFO'}, f"{camera_ob.name} from {used}: reprojection error RMS {result.rms:.4g} px, "
                               f"max {largest:.4g} px; focal length {result.fx:.5g} \u00b1 {std['fx']:.2g} px")
         for warning in result.warnings:
@@ -267,7 +281,7 @@ class ANIMTOOLS_OT_calibrate_camera(bpy.types.Operator):
 
 
 class ANIMTOOLS_OT_calibration_point_add(bpy.types.Operator):
-    """Add the selected objects (or an empty row) to the calibration list"""
+    """Add the selected objects that are not cameras (or an empty row) to the calibration list"""
 
     bl_idname = "animtools.calibration_point_add"
     bl_label = "Add Calibration Point"
@@ -294,7 +308,10 @@ class ANIMTOOLS_OT_calibration_point_remove(bpy.types.Operator):
     @classmethod
     def poll(cls, context):
         scene = context.scene
-        return 0 <= scene.animtools_calibration_index < len(scene.animtools_calibration_points)
+        if not 0 <= scene.animtools_calibration_index < len(scene.animtools_calibration_points):
+            cls.poll_message_set("The calibration list has no active row")
+            return False
+        return True
 
     def execute(self, context):
         scene = context.scene
@@ -309,24 +326,52 @@ classes = (ANIMTOOLS_PG_calibration_point, ANIMTOOLS_OT_calibrate_camera, ANIMTO
 _register_classes, _unregister_classes = bpy.utils.register_classes_factory(classes)
 
 
+def _is_camera(scene, ob):
+    return ob.type == 'CAMERA'
+
+
+def upgrade_camera_setting(scene):
+    """Turn the camera name an older file stored as text into the camera picker's object
+    (none when that object is gone or is no camera)."""
+    storage = compat.registered_properties(scene)
+    old = storage.get(CAMERA_SETTING) if storage is not None and scene.library is None else None
+    if not isinstance(old, str):
+        return
+    del storage[CAMERA_SETTING]
+    ob = bpy.data.objects.get(old)
+    setattr(scene, CAMERA_SETTING, ob if ob is not None and ob.type == 'CAMERA' else None)
+
+
+@persistent
+def _upgrade_after_load(filepath):
+    for scene in bpy.data.scenes:
+        upgrade_camera_setting(scene)
+
+
 def register():
     _register_classes()
     bpy.types.Scene.animtools_calibration_points = bpy.props.CollectionProperty(
-        type=ANIMTOOLS_PG_calibration_point, name="Calibration Points")
-    bpy.types.Scene.animtools_calibration_index = bpy.props.IntProperty(name="Active Calibration Point", min=0)
+        type=ANIMTOOLS_PG_calibration_point, name="Calibration Points",
+        description="Objects at known world positions and the pixels they appear at")
+    bpy.types.Scene.animtools_calibration_index = bpy.props.IntProperty(
+        name="Active Calibration Point", min=0, description="The selected row of the calibration list")
     bpy.types.Scene.animtools_calibration_csv = compat.file_path_property(
         name="CSV File", description="Rows object_name,pixel_x,pixel_y (empty: the list)")
-    bpy.types.Scene.animtools_calibration_camera = bpy.props.StringProperty(
-        name="Camera", description=f"Camera to update (empty: a new \"{DEFAULT_CAMERA}\")")
+    bpy.types.Scene.animtools_calibration_camera = compat.object_pointer(
+        _is_camera, name="Camera",
+        description=f"Camera to update (empty: a new \"{DEFAULT_CAMERA}\")")
     bpy.types.Scene.animtools_calibration_use_ransac = bpy.props.BoolProperty(
         name="Reject Outliers (RANSAC)", default=False,
         description="Calibrate from the points that agree with one camera, ignoring gross outliers")
     bpy.types.Scene.animtools_calibration_ransac_threshold = bpy.props.FloatProperty(
-        name="Outlier Threshold", default=3.0, min=0.01, soft_max=50.0, precision=2,
+        name="Outlier Threshold", default=3.0, min=0.01, soft_max=50.0, precision=2, subtype='PIXEL',
         description="Reprojection error in pixels beyond which a point counts as an outlier")
+    bpy.app.handlers.load_post.append(_upgrade_after_load)
 
 
 def unregister():
+    if _upgrade_after_load in bpy.app.handlers.load_post:
+        bpy.app.handlers.load_post.remove(_upgrade_after_load)
     for name in ("animtools_calibration_ransac_threshold", "animtools_calibration_use_ransac",
                  "animtools_calibration_camera", "animtools_calibration_csv", "animtools_calibration_index",
                  "animtools_calibration_points"):

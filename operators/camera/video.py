@@ -7,7 +7,35 @@ from ...animtools import camera
 from ...animtools.errors import AnimToolsError
 from .. import _common
 
-STANDARD_ITEMS = [(entry.name, entry.name.replace("_", " "), entry.description)
+#: How menus show each standard.  The identifiers are the core's names of the
+#: standards (data keys, as scripts pass them); these are only labels.
+STANDARD_LABELS = {
+    "FILM": "Film 24 fps",
+    "FILM_23976": "Film 23.976 fps",
+    "NTSC": "NTSC",
+    "NTSC_DV": "NTSC DV",
+    "NTSC_SQUARE": "NTSC Square Pixels",
+    "PAL": "PAL",
+    "SECAM": "SECAM",
+    "HD_720P60": "HD 720p 60",
+    "HD_720P5994": "HD 720p 59.94",
+    "HD_720P50": "HD 720p 50",
+    "HD_1080I": "HD 1080i 59.94",
+    "HD_1080I60": "HD 1080i 60",
+    "HD_1080I50": "HD 1080i 50",
+    "HD_1080P24": "HD 1080p 24",
+    "HD_1080P25": "HD 1080p 25",
+    "HD_1080P2997": "HD 1080p 29.97",
+    "HD_1080P30": "HD 1080p 30",
+}
+
+
+def standard_label(name):
+    """The menu label of the standard the core calls ``name`` (its name, spaced, when it has no label here)."""
+    return STANDARD_LABELS.get(name) or name.replace("_", " ")
+
+
+STANDARD_ITEMS = [(entry.name, standard_label(entry.name), entry.description)
                   for entry in camera.STANDARDS.values()]
 
 
@@ -26,13 +54,16 @@ def current_timecode(scene):
 
 
 class ANIMTOOLS_OT_video_preset(bpy.types.Operator):
-    """Set the render resolution, pixel aspect, frame rate and (optionally) frame range of a film or video standard"""
+    """Set the render resolution, pixel aspect, frame rate and (optionally) frame range of a film or video standard
+    (B.10)"""
 
     bl_idname = "animtools.video_preset"
     bl_label = "Video Standard"
     bl_options = {'REGISTER', 'UNDO'}
+    reference = "B.10"
 
-    standard: bpy.props.EnumProperty(name="Standard", items=STANDARD_ITEMS, default='HD_1080P24')
+    standard: bpy.props.EnumProperty(name="Standard", items=STANDARD_ITEMS, default='HD_1080P24',
+                                     description="The film or video standard whose settings the scene takes")
     # A soft limit: a negative duration from a script is refused, not clamped to "keep the range".
     duration: bpy.props.FloatProperty(
         name="Duration", default=0.0, soft_min=0.0, soft_max=3600.0, unit='TIME_ABSOLUTE',
@@ -55,7 +86,7 @@ class ANIMTOOLS_OT_video_preset(bpy.types.Operator):
             scene.frame_end = settings["frame_end"]
         entry = camera.standard(self.standard)
         rate = f"{entry.rate[0]}/{entry.rate[1]}" if entry.rate[1] != 1 else str(entry.rate[0])
-        self.report({'INFO'}, f"{entry.name}: {entry.width} x {entry.height}, {rate} fps"
+        self.report({'INFO'}, f"{standard_label(entry.name)}: {entry.width} x {entry.height}, {rate} fps"
                               + (", drop-frame timecode" if entry.drop_frame else ""))
         return {'FINISHED'}
 

@@ -14,7 +14,7 @@ KIND_ITEMS = [
     ('CHORDAL', "Chordal Catmull-Rom", "Knots spaced by chord length"),
     ('TCB', "Kochanek-Bartels", "Tension, continuity and bias at every point (Eq. B.88)"),
     ('BISECTOR', "Bisector Tangents", "Tangents perpendicular to the angle bisector (Fig. B.40)"),
-    ('RELATIVE_LENGTH', "Relative Lengths", "Tangents scaled by neighbouring segment lengths (Eqs. B.78, B.79)"),
+    ('RELATIVE_LENGTH', "Relative Lengths", "Tangents scaled by neighboring segment lengths (Eqs. B.78, B.79)"),
     ('BLENDED_PARABOLAS', "Blended Parabolas", "Overlapping parabolas blended linearly (B.5.8)"),
     ('B_SPLINE', "B-Spline", "Uniform cubic B-spline: approximates the points (Eq. B.89)"),
 ]
@@ -99,24 +99,29 @@ def write_bezier_curve(name, spline, closed, collection):
 
 
 class ANIMTOOLS_OT_spline_path(_properties.TCBProperties, _properties.frame_range(100), bpy.types.Operator):
-    """Create a curve through points that is exactly the chosen spline, optionally animating an object along it"""
+    """Create a curve through points that is exactly the chosen spline, optionally animating an object along it
+    (B.5)"""
 
     bl_idname = "animtools.spline_path"
     bl_label = "Spline Path"
     bl_options = {'REGISTER', 'UNDO'}
+    reference = "B.5"
 
-    kind: bpy.props.EnumProperty(name="Spline", items=KIND_ITEMS, default='CATMULL_ROM')
-    source: bpy.props.EnumProperty(name="Points", items=SOURCE_ITEMS, default='OBJECTS')
+    kind: bpy.props.EnumProperty(name="Spline", items=KIND_ITEMS, default='CATMULL_ROM',
+                                 description="Which spline runs through (or near) the points")
+    source: bpy.props.EnumProperty(name="Points", items=SOURCE_ITEMS, default='OBJECTS',
+                                   description="Where the points come from")
     objects: bpy.props.StringProperty(
         name="Objects", description='Comma-separated object names in path order, "in quotes" where a name has a'
                                     " comma or edge spaces (empty: selection)")
     closed: bpy.props.BoolProperty(name="Closed", default=False, description="Join the last point back to the first")
     object: bpy.props.StringProperty(name="Object", description="Object to move along the path (empty: none)")
-    timing: bpy.props.EnumProperty(name="Timing", items=TIMING_ITEMS, default='CONSTANT')
+    timing: bpy.props.EnumProperty(name="Timing", items=TIMING_ITEMS, default='CONSTANT',
+                                   description="How the object's speed along the path changes over the frames")
     # Soft limits: the core refuses an ease outside [0, 1] by name instead of a silent clamp.
-    ease_in: bpy.props.FloatProperty(name="Ease In", default=0.2, soft_min=0.0, soft_max=1.0,
+    ease_in: bpy.props.FloatProperty(name="Ease In", default=0.2, soft_min=0.0, soft_max=1.0, subtype='FACTOR',
                                      description="Share of the time spent speeding up (Ease In and Out timing)")
-    ease_out: bpy.props.FloatProperty(name="Ease Out", default=0.2, soft_min=0.0, soft_max=1.0,
+    ease_out: bpy.props.FloatProperty(name="Ease Out", default=0.2, soft_min=0.0, soft_max=1.0, subtype='FACTOR',
                                       description="Share of the time spent slowing down (Ease In and Out timing)")
     follow: bpy.props.BoolProperty(name="Follow Tangent", default=False,
                                    description="Also key rotation: +Y along the path, +Z up")
@@ -152,6 +157,9 @@ class ANIMTOOLS_OT_spline_path(_properties.TCBProperties, _properties.frame_rang
             if mover is None:
                 raise _common.OperatorInputError(f"No object named {self.object!r} to animate")
             _common.check_editable(mover)
+            _common.check_unlocked(mover, "location")
+            if self.follow:
+                _common.check_unlocked(mover, "rotation_quaternion")
             if mover.parent is not None:
                 # Keys are in the parent's space; a parented mover would be offset.
                 raise _common.OperatorInputError(f"{mover.name!r} has a parent; clear it to animate in world space")
@@ -164,7 +172,7 @@ class ANIMTOOLS_OT_spline_path(_properties.TCBProperties, _properties.frame_rang
         if editing:
             # New objects need an Object Mode undo step: an Edit Mode one would not remove them.
             bpy.ops.object.mode_set(mode='OBJECT')
-        collection = _common.ensure_collection(context, _common.preferences(context).collection_name)
+        collection = _common.output_collection(context)
         path = write_bezier_curve(f"Path {dict((k, n) for k, n, _ in KIND_ITEMS)[self.kind]}",
                                   spline, self.closed, collection)
         if mover is not None:
@@ -172,7 +180,8 @@ class ANIMTOOLS_OT_spline_path(_properties.TCBProperties, _properties.frame_rang
             if rotations is not None:
                 mover.rotation_mode = 'QUATERNION'
                 _keyframes.write_channels(mover, "rotation_quaternion", frames, rotations)
-        self.report({'INFO'}, f"{path.name}: {len(spline.control)} segments through {len(points)} points")
+        self.report({'INFO'}, f"{path.name}: {_common.count_noun(len(spline.control), 'segment')} through "
+                              f"{_common.count_noun(len(points), 'point')}")
         return {'FINISHED'}
 
 

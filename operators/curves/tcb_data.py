@@ -24,6 +24,8 @@ RULE_ITEMS = [
     ('TIME_ADJUSTED', "Time Adjusted", "Keep speed continuous in time on unevenly spaced keys"),
     ('UNADJUSTED', "Unadjusted", "The book's tangents per segment, as if keys were evenly spaced"),
 ]
+RULE_DESCRIPTION = "How the tangents treat keys that are not evenly spaced in time"
+END_DESCRIPTION = "The tangent at the first and last key, which have only one neighbor"
 END_ITEMS = [
     ('NATURAL', "Natural", "Zero second derivative at the first and last key"),
     ('AUTO', "Automatic (B.77)", "The book's automatic end tangent (Eq. B.77)"),
@@ -40,23 +42,28 @@ class ANIMTOOLS_PG_tcb_key(_properties.TCBProperties, _properties.EaseProperties
 
 
 class ANIMTOOLS_PG_frame(bpy.types.PropertyGroup):
-    frame: bpy.props.FloatProperty(name="Frame")
+    frame: bpy.props.FloatProperty(name="Frame", description="Frame of a key AnimTools inserted to represent ease")
 
 
 class ANIMTOOLS_PG_tcb_curve(bpy.types.PropertyGroup):
     slot: bpy.props.StringProperty(name="Slot", description="Identifier of the action slot when last solved "
                                    "('' if saved before 4.4); tells apart one channel's curves in several slots")
-    data_path: bpy.props.StringProperty(name="Data Path")
-    array_index: bpy.props.IntProperty(name="Index")
-    rule: bpy.props.EnumProperty(name="Rule", items=RULE_ITEMS, default='TIME_ADJUSTED')
-    end: bpy.props.EnumProperty(name="Ends", items=END_ITEMS, default='NATURAL')
-    tolerance: bpy.props.FloatProperty(name="Ease Tolerance", default=1e-3, soft_min=1e-7,
-                                       description="Largest distance between the keys Blender plays and the exact eased curve")
-    keys: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_tcb_key)
-    inserted: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_frame)
+    data_path: bpy.props.StringProperty(name="Data Path", description="The animated property, as the F-curve names it")
+    array_index: bpy.props.IntProperty(name="Index", description="The F-curve's array index (0: X, W or R)")
+    rule: bpy.props.EnumProperty(name="Rule", items=RULE_ITEMS, default='TIME_ADJUSTED', description=RULE_DESCRIPTION)
+    end: bpy.props.EnumProperty(name="Ends", items=END_ITEMS, default='NATURAL', description=END_DESCRIPTION)
+    tolerance: bpy.props.FloatProperty(name="Tolerance", default=1e-3, soft_min=1e-7, precision=4,
+                                       description="Ease tolerance: largest distance between the keys Blender plays"
+                                                   " and the exact eased curve")
+    keys: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_tcb_key, name="TCB Keys",
+                                       description="The keys under TCB control, with their settings")
+    inserted: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_frame, name="Inserted Keys",
+                                           description="Keys AnimTools added to represent ease")
     key_count: bpy.props.IntProperty(name="Keys", description="Number of the curve's own keys as last solved")
-    signature: bpy.props.StringProperty(name="Signature", options={'HIDDEN'})
-    max_error: bpy.props.FloatProperty(name="Ease Error", description="Error bound achieved at the last solve")
+    signature: bpy.props.StringProperty(name="Signature", options={'HIDDEN'},
+                                        description="Digest of the keys as last solved, to notice edits")
+    max_error: bpy.props.FloatProperty(name="Ease Error", precision=4,
+                                       description="Error bound achieved at the last solve")
 
 
 def pair_records(action):
@@ -130,7 +137,8 @@ _register_classes, _unregister_classes = bpy.utils.register_classes_factory(clas
 
 def register():
     _register_classes()
-    bpy.types.Action.animtools_tcb = bpy.props.CollectionProperty(type=ANIMTOOLS_PG_tcb_curve)
+    bpy.types.Action.animtools_tcb = bpy.props.CollectionProperty(
+        type=ANIMTOOLS_PG_tcb_curve, name="TCB Curves", description="AnimTools TCB settings of this action's F-curves")
 
 
 def unregister():

@@ -16,10 +16,14 @@ SCOPE_ITEMS = [
 ]
 
 
+def _in_graph_editor(context):
+    return context.space_data is not None and context.space_data.type == 'GRAPH_EDITOR'
+
+
 def _target_curves(context, object_name):
     """(id, slot identifier, fcurves, in_graph_editor) the operator works on."""
     ob = _common.resolve_object(context, object_name)
-    in_graph_editor = context.space_data is not None and context.space_data.type == 'GRAPH_EDITOR'
+    in_graph_editor = _in_graph_editor(context)
     if in_graph_editor and not object_name:
         curves = list(getattr(context, "selected_editable_fcurves", None) or [])
         return curves, in_graph_editor
@@ -32,18 +36,31 @@ def _target_curves(context, object_name):
 
 
 class ANIMTOOLS_OT_tcb_interpolate(_properties.TCBProperties, _properties.EaseProperties, bpy.types.Operator):
-    """Interpolate keys with Kochanek-Bartels tension, continuity and bias, written as exact Bezier keys"""
+    """Interpolate keys with Kochanek-Bartels tension, continuity and bias, written as exact Bezier keys
+    (Eq. B.88)"""
 
     bl_idname = "animtools.tcb_interpolate"
     bl_label = "TCB Interpolate"
     bl_options = {'REGISTER', 'UNDO'}
+    reference = "Eq. B.88"
 
-    scope: bpy.props.EnumProperty(name="Keys", items=SCOPE_ITEMS, default='AUTO')
-    rule: bpy.props.EnumProperty(name="Rule", items=tcb_data.RULE_ITEMS, default='TIME_ADJUSTED')
-    end: bpy.props.EnumProperty(name="Ends", items=tcb_data.END_ITEMS, default='NATURAL')
-    tolerance: bpy.props.FloatProperty(name="Ease Tolerance", default=1e-3, soft_min=1e-7, precision=6,
+    scope: bpy.props.EnumProperty(name="Keys", items=SCOPE_ITEMS, default='AUTO',
+                                  description="Which keys become TCB keys")
+    rule: bpy.props.EnumProperty(name="Rule", items=tcb_data.RULE_ITEMS, default='TIME_ADJUSTED',
+                                 description=tcb_data.RULE_DESCRIPTION)
+    end: bpy.props.EnumProperty(name="Ends", items=tcb_data.END_ITEMS, default='NATURAL',
+                                description=tcb_data.END_DESCRIPTION)
+    tolerance: bpy.props.FloatProperty(name="Ease Tolerance", default=1e-3, soft_min=1e-7, precision=4,
                                        description="Largest distance allowed between the written keys and the exact eased curve")
     object: bpy.props.StringProperty(name="Object", description="Object whose action to change (empty: active)")
+
+    @classmethod
+    def poll(cls, context):
+        # In the Graph Editor the button works on the selected curves; elsewhere it can name its object.
+        if _in_graph_editor(context) and not getattr(context, "selected_editable_fcurves", None):
+            cls.poll_message_set("Select the F-curves (and keys) to interpolate")
+            return False
+        return True
 
     @_common.reports_errors
     def execute(self, context):
@@ -81,7 +98,7 @@ class ANIMTOOLS_OT_tcb_interpolate(_properties.TCBProperties, _properties.EasePr
             tcb_solve.apply(fcurve, record, result, self.rule, self.end, self.tolerance)
         keys = sum(int(result.is_tcb.sum()) for *_, result in plans)
         inserted = sum(len(result.inserted_frames) for *_, result in plans)
-        message = f"TCB on {keys} keys of {len(plans)} F-curve(s)"
+        message = f"TCB on {_common.count_noun(keys, 'key')} of {_common.count_noun(len(plans), 'F-curve')}"
         if inserted:
             worst = max(result.max_error for *_, result in plans)
             message += f"; ease added {inserted} keys, within {worst:.3g} of the exact curve"
@@ -90,11 +107,18 @@ class ANIMTOOLS_OT_tcb_interpolate(_properties.TCBProperties, _properties.EasePr
 
 
 class ANIMTOOLS_OT_tcb_refresh(bpy.types.Operator):
-    """Solve every TCB curve again from its stored settings"""
+    """Solve every TCB curve of the file again from its stored settings"""
 
     bl_idname = "animtools.tcb_refresh"
     bl_label = "Refresh TCB Curves"
     bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        if not any(len(getattr(action, "animtools_tcb", ())) for action in bpy.data.actions):
+            cls.poll_message_set("No TCB curves in this file yet: use TCB Interpolate first")
+            return False
+        return True
 
     @_common.reports_errors
     def execute(self, context):
@@ -113,11 +137,12 @@ class ANIMTOOLS_OT_tcb_refresh(bpy.types.Operator):
                     failures.append(f"{action.name!r} {error}")
         if failures:
             raise _common.OperatorInputError(
-                f"Nothing changed; cannot solve {len(failures)} TCB curve(s): {'; '.join(failures)}")
+                f"Nothing changed; cannot solve {_common.count_noun(len(failures), 'TCB curve')}: "
+                f"{'; '.join(failures)}")
         for action, record, fcurve, result in plans:
             tcb_solve.apply(fcurve, record, result)
             tcb_data.adopt(record, action, fcurve)
-        message = f"Solved {len(plans)} TCB curve(s)"
+        message = f"Solved {_common.count_noun(len(plans), 'TCB curve')}"
         if gone:
             # Kept, not deleted: the curve may come back (undo, the slot
             # assigned again, or a file back from a version that shows fewer

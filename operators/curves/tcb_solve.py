@@ -188,7 +188,7 @@ def plan(fcurve, record, parameters=None, rule=None, end=None, tolerance=None):
     frames = user["co"][:, 0].astype(np.float64)
     values = user["co"][:, 1].astype(np.float64)
     if len(frames) < 2:
-        raise AnimToolsError(f"{describe(fcurve)} has {len(frames)} key(s); TCB needs at least 2")
+        raise AnimToolsError(f"{describe(fcurve)} has {_common.count_noun(len(frames), 'key')}; TCB needs at least 2")
     if parameters is None:
         parameters = stored_parameters(record, frames)
     rule = rule or (record.rule if record else 'TIME_ADJUSTED')

@@ -16,7 +16,7 @@ from ...animtools import dynamics, maths
 from ...animtools._arrays import describe
 from .. import _common, _keyframes, _results
 
-METHOD_ITEMS = [(_common.blender_name(info.name), info.label, f"{info.label}, order {info.order}"
+METHOD_ITEMS = [(_common.blender_name(info.name), info.label, f"{info.label}: order {info.order}"
                  + (", symplectic" if info.symplectic else "") + f" ({info.equation})")
                 for info in dynamics.METHODS.values()]
 STEP_ITEMS = [
@@ -24,6 +24,12 @@ STEP_ITEMS = [
     ('STEP', "Step Size", "The largest step in seconds (rounded down to fit a frame a whole number of times)"),
 ]
 MASS_PROPERTY = _results.key(_results.MASS)
+
+
+def method_label(name):
+    """The UI label of the integrator the core calls ``name`` (the name itself when unknown)."""
+    info = dynamics.METHODS.get(name)
+    return info.label if info is not None else name
 
 
 def object_mass(ob, default):
@@ -49,30 +55,37 @@ def location_keys(ob, world_positions):
 
 
 class ANIMTOOLS_OT_bake_dynamics(bpy.types.Operator):
-    """Simulate the selected objects as point masses (gravity, springs, drag, ground) and bake location keys"""
+    """Simulate the selected objects as point masses (gravity, springs, drag, ground) and bake location keys
+    (forces B.7, integrators B.8)"""
 
     bl_idname = "animtools.bake_dynamics"
     bl_label = "Bake Dynamics"
     bl_options = {'REGISTER', 'UNDO'}
+    reference = "B.8"
 
-    objects: bpy.props.StringProperty(name="Objects", description="Comma-separated object names (empty: selection)")
+    objects: bpy.props.StringProperty(
+        name="Objects", description="Comma-separated object names (empty: the selection); "
+                                    "quote a name holding a comma: \"Rock, big\"")
     use_scene_range: bpy.props.BoolProperty(name="Scene Range", default=True,
-                                            description="Bake the scene's frame range")
+                                            description="Bake the scene's frame range (off: Start to End)")
     frame_start: bpy.props.IntProperty(name="Start", default=1, description="First frame (the start state)")
     frame_end: bpy.props.IntProperty(name="End", default=250, description="Last frame baked")
-    method: bpy.props.EnumProperty(name="Integrator", items=METHOD_ITEMS, default='SEMI_IMPLICIT_EULER')
-    step_mode: bpy.props.EnumProperty(name="Steps", items=STEP_ITEMS, default='SUBSTEPS')
+    method: bpy.props.EnumProperty(name="Integrator", items=METHOD_ITEMS, default='SEMI_IMPLICIT_EULER',
+                                   description="How each step advances positions and velocities (B.8)")
+    step_mode: bpy.props.EnumProperty(name="Steps", items=STEP_ITEMS, default='SUBSTEPS',
+                                      description="How the integration step is chosen")
     # Soft limits throughout: the core refuses a script's out-of-range value by name, never a silent clamp.
     substeps: bpy.props.IntProperty(name="Substeps", default=10, soft_min=1, soft_max=1000,
                                     description="Integration steps per frame")
     step: bpy.props.FloatProperty(name="Step", default=0.004, soft_min=1e-7, soft_max=1.0, precision=5,
                                   unit='TIME_ABSOLUTE', description="Largest integration step in seconds")
-    mass: bpy.props.FloatProperty(name="Mass", default=1.0, soft_min=1e-3, soft_max=1000.0,
-                                  description=f"Mass of objects without an \"{MASS_PROPERTY}\" custom property (kg)")
+    mass: bpy.props.FloatProperty(name="Mass", default=1.0, soft_min=1e-3, soft_max=1000.0, unit='MASS',
+                                  description=f"Mass of objects without an \"{MASS_PROPERTY}\" custom property")
     velocity: bpy.props.FloatVectorProperty(name="Velocity", size=3, subtype='VELOCITY', default=(0.0, 0.0, 0.0),
                                             description="Initial velocity of every object (m/s)")
     gravity: bpy.props.FloatVectorProperty(name="Gravity", size=3, subtype='ACCELERATION',
-                                           default=(0.0, 0.0, -dynamics.STANDARD_GRAVITY))
+                                           default=(0.0, 0.0, -dynamics.STANDARD_GRAVITY),
+                                           description="Acceleration of every object by gravity (m/s\u00b2)")
     stiffness: bpy.props.FloatProperty(name="Spring Stiffness", default=0.0, soft_min=0.0, soft_max=1.0e4,
                                        description="Spring pulling each object to its start position (N/m)")
     damping: bpy.props.FloatProperty(name="Spring Damping", default=0.0, soft_min=0.0, soft_max=100.0,
@@ -80,7 +93,8 @@ class ANIMTOOLS_OT_bake_dynamics(bpy.types.Operator):
     drag: bpy.props.FloatProperty(name="Drag", default=0.0, soft_min=0.0, soft_max=100.0,
                                   description="Viscous drag coefficient K n (N s/m)")
     use_ground: bpy.props.BoolProperty(name="Ground", default=True, description="Collide with a ground plane")
-    ground_height: bpy.props.FloatProperty(name="Ground Height", default=0.0, subtype='DISTANCE')
+    ground_height: bpy.props.FloatProperty(name="Ground Height", default=0.0, subtype='DISTANCE',
+                                           description="Height of the ground plane (world Z)")
     friction: bpy.props.FloatProperty(name="Friction", default=0.5, soft_min=0.0, soft_max=2.0,
                                       description="Coulomb friction coefficient of the ground")
     restitution: bpy.props.FloatProperty(name="Restitution", default=0.5, soft_min=0.0, soft_max=1.0,
@@ -91,11 +105,13 @@ class ANIMTOOLS_OT_bake_dynamics(bpy.types.Operator):
     def draw(self, context):
         layout = self.layout
         layout.use_property_split = True
+        layout.use_property_decorate = False
         for name in ("objects", "use_scene_range"):
             layout.prop(self, name)
         if not self.use_scene_range:
-            layout.prop(self, "frame_start")
-            layout.prop(self, "frame_end")
+            column = layout.column(align=True)
+            column.prop(self, "frame_start", text="Frame Start")
+            column.prop(self, "frame_end", text="End")
         layout.prop(self, "method")
         layout.prop(self, "step_mode")
         layout.prop(self, "substeps" if self.step_mode == 'SUBSTEPS' else "step")
@@ -114,6 +130,7 @@ class ANIMTOOLS_OT_bake_dynamics(bpy.types.Operator):
             raise _common.OperatorInputError("Select (or name) at least one object")
         for ob in objects:
             _common.check_editable(ob)
+            _common.check_unlocked(ob, "location")
         start, end = (scene.frame_start, scene.frame_end) if self.use_scene_range else (self.frame_start,
                                                                                         self.frame_end)
         frames = _common.frame_range(start, end)
@@ -147,8 +164,9 @@ class ANIMTOOLS_OT_bake_dynamics(bpy.types.Operator):
         _results.store(scene, _results.DYNAMICS, {
             "energy_drift": float(result.relative_energy_drift), "energy_drift_joules": float(result.energy_drift),
             "dynamics_step": float(result.step), "dynamics_method": result.method})
-        self.report({'INFO'}, f"Baked {len(objects)} object(s) over {len(frames)} frames, "
-                              f"{result.substeps} step(s) per frame ({result.step:.3g} s); "
+        self.report({'INFO'}, f"Baked {_common.count_noun(len(objects), 'object')} over "
+                              f"{_common.count_noun(len(frames), 'frame')}, "
+                              f"{_common.count_noun(result.substeps, 'step')} per frame ({result.step:.3g} s); "
                               f"relative energy drift {result.relative_energy_drift:+.3g}")
         return {'FINISHED'}
 

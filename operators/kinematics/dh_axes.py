@@ -7,7 +7,7 @@ import numpy as np
 from ...animtools import kinematics
 from .. import _common
 from . import dh_build
-from .dh_data import CONVENTION_ITEMS
+from .dh_data import CONVENTION_DESCRIPTION, CONVENTION_ITEMS
 
 
 def _axis_objects(context, names):
@@ -29,7 +29,7 @@ def _joint_types(text, count):
 
 
 class ANIMTOOLS_OT_dh_from_axes(bpy.types.Operator):
-    """Build a DH armature whose joints turn about the z-axes of the selected empties, in name order"""
+    """Build a DH armature whose joints turn about the z-axes of the selected empties, in name order (B.4.4)"""
 
     bl_idname = "animtools.dh_from_axes"
     bl_label = "DH Armature from Axes"
@@ -38,8 +38,9 @@ class ANIMTOOLS_OT_dh_from_axes(bpy.types.Operator):
     objects: bpy.props.StringProperty(name="Axes", description="Comma-separated empties in chain order (empty: the selected empties by name)")
     types: bpy.props.StringProperty(name="Types", description="R or P per joint, e.g. \"RRPRRR\" (empty: all revolute)")
     tool: bpy.props.StringProperty(name="Tool", description="Object whose frame is the tool at the current pose (optional)")
-    convention: bpy.props.EnumProperty(name="Convention", items=CONVENTION_ITEMS, default='MODIFIED')
-    name: bpy.props.StringProperty(name="Name", default="DH from Axes")
+    convention: bpy.props.EnumProperty(name="Convention", items=CONVENTION_ITEMS, default='MODIFIED',
+                                       description=CONVENTION_DESCRIPTION)
+    name: bpy.props.StringProperty(name="Name", default="DH from Axes", description="Name of the new armature")
 
     poll = classmethod(_common.poll_object_mode)
 
@@ -56,7 +57,7 @@ class ANIMTOOLS_OT_dh_from_axes(bpy.types.Operator):
                                          [ob.name for ob in axes], _common.core_name(self.convention),
                                          tool_pose=tool_pose)
         ob = dh_build.build_new(context, chain.replace(name=self.name), self.name, at_origin=True)
-        self.report({'INFO'}, f"Built {ob.name!r} from {len(axes)} axes")
+        self.report({'INFO'}, f"Built {ob.name!r} from {_common.count_noun(len(axes), 'axis', 'axes')}")
         return {'FINISHED'}
 
 

@@ -16,7 +16,7 @@ import bpy
 import numpy as np
 
 from ...animtools.kinematics import DHChain, Joint
-from .. import _common
+from .. import _common, compat
 
 CONVENTION_ITEMS = [
     ('MODIFIED', "Modified (Craig)", "Tx(a) Rx(alpha) Tz(d) Rz(theta), the book's Eq. B.63: joint i turns about z_i"),
@@ -27,12 +27,27 @@ TYPE_ITEMS = [
     ('PRISMATIC', "Prismatic", "The joint variable adds to d", 'EMPTY_SINGLE_ARROW', 1),
 ]
 _UNBOUNDED = 1.0e38
+CONVENTION_DESCRIPTION = "Order of the four DH transforms from one joint frame to the next"
 IDENTITY = tuple(float(v) for v in np.eye(4).reshape(-1))
+
+
+def _ik_target_poll(chain, ob):
+    """An IK target the picker offers: not the armature itself, nor anything carried by its bones
+    (solving would move the target it chases)."""
+    armature = chain.id_data
+    while ob is not None:
+        if ob == armature:
+            return False
+        if ob.parent == armature and ob.parent_type == 'BONE':
+            return False
+        ob = ob.parent
+    return True
 
 
 class ANIMTOOLS_PG_dh_joint(bpy.types.PropertyGroup):
     # ``name`` (from PropertyGroup) is the joint's name.
-    joint_type: bpy.props.EnumProperty(name="Type", items=TYPE_ITEMS, default='REVOLUTE')
+    joint_type: bpy.props.EnumProperty(name="Type", items=TYPE_ITEMS, default='REVOLUTE',
+                                       description="What the joint variable moves: theta (revolute) or d (prismatic)")
     a: bpy.props.FloatProperty(name="a", subtype='DISTANCE', description="Link length (Table B.1)")
     alpha: bpy.props.FloatProperty(name="alpha", subtype='ANGLE', description="Link twist (Table B.1)")
     d: bpy.props.FloatProperty(name="d", subtype='DISTANCE',
@@ -40,27 +55,34 @@ class ANIMTOOLS_PG_dh_joint(bpy.types.PropertyGroup):
     theta: bpy.props.FloatProperty(name="theta", subtype='ANGLE',
                                    description="Joint angle; for a revolute joint the offset its variable adds to")
     use_limits: bpy.props.BoolProperty(name="Limits", description="Bound the joint variable")
-    min_angle: bpy.props.FloatProperty(name="Min", subtype='ANGLE', default=-math.pi)
-    max_angle: bpy.props.FloatProperty(name="Max", subtype='ANGLE', default=math.pi)
-    min_distance: bpy.props.FloatProperty(name="Min", subtype='DISTANCE', default=0.0)
-    max_distance: bpy.props.FloatProperty(name="Max", subtype='DISTANCE', default=1.0)
+    min_angle: bpy.props.FloatProperty(name="Min", subtype='ANGLE', default=-math.pi,
+                                       description="Smallest angle the revolute joint turns to")
+    max_angle: bpy.props.FloatProperty(name="Max", subtype='ANGLE', default=math.pi,
+                                       description="Largest angle the revolute joint turns to")
+    min_distance: bpy.props.FloatProperty(name="Min", subtype='DISTANCE', default=0.0,
+                                          description="Shortest extension of the prismatic joint")
+    max_distance: bpy.props.FloatProperty(name="Max", subtype='DISTANCE', default=1.0,
+                                          description="Longest extension of the prismatic joint")
     bone: bpy.props.StringProperty(name="Bone", description="The bone this joint drives (set when built)")
 
 
 class ANIMTOOLS_PG_dh_chain(bpy.types.PropertyGroup):
-    convention: bpy.props.EnumProperty(name="Convention", items=CONVENTION_ITEMS, default='MODIFIED')
-    joints: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_dh_joint)
-    active_index: bpy.props.IntProperty(name="Active Joint", min=0)
+    convention: bpy.props.EnumProperty(name="Convention", items=CONVENTION_ITEMS, default='MODIFIED',
+                                       description=CONVENTION_DESCRIPTION)
+    joints: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_dh_joint, name="Joints",
+                                         description="One row per joint, base to tool (Table B.1)")
+    active_index: bpy.props.IntProperty(name="Active Joint", min=0, description="The joint shown below the table")
     chain_name: bpy.props.StringProperty(name="Chain", description="Name of the mechanism")
     base: bpy.props.FloatVectorProperty(name="Base", size=16, default=IDENTITY,
                                         description="Frame 0 in armature space, row-major 4x4")
     tool: bpy.props.FloatVectorProperty(name="Tool", size=16, default=IDENTITY,
                                         description="Tool frame in the last link frame, row-major 4x4")
-    tool_bone: bpy.props.StringProperty(name="Tool Bone")
+    tool_bone: bpy.props.StringProperty(name="Tool Bone", description="The bone at the tool frame (set when built)")
     source: bpy.props.StringProperty(name="Source", options={'HIDDEN'},
                                      description="The table as loaded, in double precision (JSON)")
-    ik_target: bpy.props.PointerProperty(name="IK Target", type=bpy.types.Object,
-                                         description="Object the tool should reach")
+    ik_target: compat.object_pointer(_ik_target_poll, name="IK Target",
+                                     description="Object the tool should reach (not the armature, nor an object"
+                                                 " its bones carry)")
     ik_orientation: bpy.props.BoolProperty(name="Match Orientation", default=True,
                                            description="Reach the target's orientation as well as its position")
 
@@ -150,7 +172,8 @@ _register_classes, _unregister_classes = bpy.utils.register_classes_factory(clas
 
 def register():
     _register_classes()
-    bpy.types.Object.animtools_dh = bpy.props.PointerProperty(type=ANIMTOOLS_PG_dh_chain)
+    bpy.types.Object.animtools_dh = bpy.props.PointerProperty(
+        type=ANIMTOOLS_PG_dh_chain, name="DH Table", description="The armature's Denavit-Hartenberg table (AnimTools)")
 
 
 def unregister():

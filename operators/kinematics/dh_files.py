@@ -7,7 +7,7 @@ import bpy
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ...animtools.kinematics import DHChain
-from .. import _common, _files, _properties
+from .. import _common, _files, _properties, compat
 from . import dh_build, dh_data, dh_rig
 
 #: The largest table file dh_import reads.  A table at the joint limit
@@ -60,7 +60,10 @@ class ANIMTOOLS_OT_dh_import(bpy.types.Operator, ImportHelper):
     bl_options = {'REGISTER', 'UNDO'}
 
     filename_ext = ".json"
-    filter_glob: bpy.props.StringProperty(default="*.json;*.csv", options={'HIDDEN'})
+    filter_glob: bpy.props.StringProperty(default="*.json;*.csv", options={'HIDDEN'},
+                                          description="Files the file browser lists: DH tables")
+    # ImportHelper's own, but taking "//" (relative to the .blend) as the vocabulary says.
+    filepath: compat.file_path_property(name="File Path", description="Filepath used for importing the file")
 
     poll = classmethod(_common.poll_object_mode)
 
@@ -69,18 +72,22 @@ class ANIMTOOLS_OT_dh_import(bpy.types.Operator, ImportHelper):
         chain = read_chain(self.filepath)
         name = chain.name or os.path.splitext(os.path.basename(self.filepath))[0]
         ob = dh_build.build_new(context, chain, name)
-        self.report({'INFO'}, f"Imported {ob.name!r} ({chain.n} joints, {chain.convention} DH)")
+        self.report({'INFO'}, f"Imported {ob.name!r} ({_common.count_noun(chain.n, 'joint')}, {chain.convention} DH)"
+                              f" into {ob.users_collection[0].name!r}")
         return {'FINISHED'}
 
 
 class ANIMTOOLS_OT_dh_export(_properties.ArmatureProperty, bpy.types.Operator, ExportHelper):
-    """Write a DH armature's table as JSON (metres and radians)"""
+    """Write a DH armature's table as JSON (meters and radians)"""
 
     bl_idname = "animtools.dh_export"
     bl_label = "Export DH Table"
 
     filename_ext = ".json"
-    filter_glob: bpy.props.StringProperty(default="*.json", options={'HIDDEN'})
+    filter_glob: bpy.props.StringProperty(default="*.json", options={'HIDDEN'},
+                                          description="Files the file browser lists: DH tables")
+    # ExportHelper's own, but taking "//" (relative to the .blend) as the vocabulary says.
+    filepath: compat.file_path_property(name="File Path", description="Filepath used for exporting the file")
 
     @_common.reports_errors
     def execute(self, context):

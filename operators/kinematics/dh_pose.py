@@ -43,7 +43,8 @@ def _checked_values(values, count):
         raise _common.OperatorInputError(
             f"Joint values must be a flat sequence of numbers, got {describe(values)}")
     if array.size != count:
-        raise _common.OperatorInputError(f"The chain has {count} joints; got {array.size} value(s)")
+        raise _common.OperatorInputError(f"The chain has {_common.count_noun(count, 'joint')};"
+                                         f" got {_common.count_noun(array.size, 'value')}")
     array = array.astype(np.float64)
     if not np.all(np.isfinite(array)):
         raise _common.OperatorInputError("Joint values must be finite")
@@ -118,6 +119,11 @@ def _key_joints(ob, frames, values):
         _keyframes.replace_keys_in_range(fcurve, frames, values[:, column])
 
 
+def _poll_posing(cls, context):
+    """Posing operators run in Object Mode and in Pose Mode."""
+    return _common.poll_modes(cls, context, {'OBJECT', 'POSE'})
+
+
 class ANIMTOOLS_OT_dh_set_joints(_properties.ArmatureProperty, bpy.types.Operator):
     """Set a DH armature's joint variables in table order (radians, or lengths for prismatic joints)"""
 
@@ -129,7 +135,7 @@ class ANIMTOOLS_OT_dh_set_joints(_properties.ArmatureProperty, bpy.types.Operato
         name="Values", description="One number per joint in table order, e.g. \"0.1, -0.5, 1.2\" (a Python list's text works)")
     keyframe: bpy.props.BoolProperty(name="Keyframe", default=False, description="Key the joints on the current frame")
 
-    poll = classmethod(_common.poll_object_mode)
+    poll = classmethod(_poll_posing)
 
     @_common.reports_errors
     def execute(self, context):
@@ -157,26 +163,49 @@ def _ranges(frames):
 
 
 class ANIMTOOLS_OT_dh_solve_ik(_properties.ArmatureProperty, _properties.frame_range(48), bpy.types.Operator):
-    """Pose the DH chain so its tool reaches the target object, on this frame or baked over a range"""
+    """Pose the DH chain so its tool reaches the target object, on this frame or baked over a range
+    (numerical inverse kinematics, B.1.2)"""
 
     bl_idname = "animtools.dh_solve_ik"
     bl_label = "Solve DH Inverse Kinematics"
     bl_options = {'REGISTER', 'UNDO'}
+    reference = "B.1.2"
 
     target: bpy.props.StringProperty(name="Target", description="Object the tool should reach (empty: the table's IK target)")
     orientation: bpy.props.BoolProperty(name="Match Orientation", default=True,
                                         description="Reach the target's orientation too (off: position only)")
     bake: bpy.props.BoolProperty(name="Bake", default=False, description="Solve every frame of the range and key the joints")
-    keyframe: bpy.props.BoolProperty(name="Keyframe", default=False, description="Key the joints on the current frame")
+    keyframe: bpy.props.BoolProperty(name="Keyframe", default=False,
+                                     description="Key the joints on the current frame (when not baking)")
     tolerance: bpy.props.FloatProperty(name="Position Tolerance", default=1e-5, soft_min=1e-9, subtype='DISTANCE',
+                                       precision=6,
                                        description="Largest distance from the target that counts as reached")
     angle_tolerance: bpy.props.FloatProperty(name="Angle Tolerance", default=math.radians(0.01), soft_min=1e-9,
-                                             subtype='ANGLE', description="Largest remaining turn that counts as reached")
+                                             subtype='ANGLE', precision=3,
+                                             description="Largest remaining turn that counts as reached")
     # Soft limits: the core refuses a script's out-of-range value by name instead of a silent clamp.
     restarts: bpy.props.IntProperty(name="Restarts", default=30, soft_min=0, soft_max=1000,
                                     description="Random restarts within the joint limits after the first attempt")
 
-    poll = classmethod(_common.poll_object_mode)
+    poll = classmethod(_poll_posing)
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        for name in ("armature", "target", "orientation", "bake"):
+            layout.prop(self, name)
+        if self.bake:
+            column = layout.column(align=True)
+            column.prop(self, "frame_start", text="Frame Start")
+            column.prop(self, "frame_end", text="End")
+        else:
+            layout.prop(self, "keyframe")
+        layout.prop(self, "tolerance")
+        angle = layout.row()
+        angle.active = self.orientation
+        angle.prop(self, "angle_tolerance")
+        layout.prop(self, "restarts")
 
     def _target(self, context, ob):
         name = self.target or (ob.animtools_dh.ik_target.name if ob.animtools_dh.ik_target else "")
@@ -225,7 +254,7 @@ class ANIMTOOLS_OT_dh_solve_ik(_properties.ArmatureProperty, _properties.frame_r
         _key_joints(ob, frames[reached], q[reached])
         worst = max(r.position_error for r, ok in zip(results, reached) if ok)
         worst_angle = max(r.orientation_error for r, ok in zip(results, reached) if ok)
-        message = (f"Keyed {int(reached.sum())} frames; largest residual {worst:.2e} m,"
+        message = (f"Keyed {_common.count_noun(int(reached.sum()), 'frame')}; largest residual {worst:.2e} m,"
                    f" {math.degrees(worst_angle):.2e} degrees")
         if not reached.all():
             missed = _ranges([int(f) for f in frames[~reached]])

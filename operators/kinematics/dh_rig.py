@@ -72,7 +72,7 @@ def built_bones(ob):
     missing = [row.name for row, bone in zip(dh.joints, names) if not bone or bone not in ob.pose.bones]
     if missing:
         raise _common.OperatorInputError(
-            f"{ob.name!r} has joints without bones ({', '.join(missing)}); press Build Armature first")
+            f"{ob.name!r} has joints without bones ({', '.join(missing)}); press Build DH Armature first")
     return names
 
 
@@ -95,17 +95,21 @@ def write_joint_values(ob, values):
 
 
 def new_armature_object(context, name):
-    """An empty armature object at the 3D cursor, linked, selected and active.
+    """An empty armature object at the 3D cursor in the output collection, selected and active.
 
     A name longer than Blender keeps is cut at a character boundary (Blender
     4.2 would cut inside a character, leaving a name Python cannot read).
+    An output collection excluded from the view layer is refused
+    (OperatorInputError).
     """
     name = _names.truncated(name, compat.ID_NAME_BYTES)
+    collection = _common.output_collection(context)
+    _common.check_output_included(context, collection)
     armature = bpy.data.armatures.new(name)
     armature.show_axes = True
     ob = bpy.data.objects.new(name, armature)
     ob.location = context.scene.cursor.location
-    context.collection.objects.link(ob)
+    collection.objects.link(ob)
     for other in context.selected_objects:
         other.select_set(False)
     ob.select_set(True)
@@ -124,10 +128,14 @@ def _rename_bones(armature, renames):
 
 def _check_names_free(ob, names, previous):
     taken = [name for name in names if name in ob.data.bones and name not in previous]
-    if taken:
-        raise _common.OperatorInputError(
-            f"Bone name(s) {', '.join(repr(n) for n in taken)} already belong to bones that are not DH joints;"
-            " rename the joints or those bones")
+    if not taken:
+        return
+    if len(taken) == 1:
+        (name,) = taken
+        owner = f"The bone name {name!r} already belongs to a bone that is not a DH joint"
+    else:
+        owner = f"The bone names {', '.join(repr(n) for n in taken)} already belong to bones that are not DH joints"
+    raise _common.OperatorInputError(f"{owner}; rename the joints or those bones")
 
 
 def build(context, ob, chain):
@@ -157,6 +165,11 @@ def build(context, ob, chain):
     _rename_bones(ob.data, [(old, new) for new, old in old_for_new.items()])
 
     context.view_layer.objects.active = ob
+    # Bones can only be made as edit bones, and Python reaches Edit Mode only
+    # through mode_set, which runs Blender's editmode_toggle operator; in the
+    # UI that operator writes a line to the Info log on entering and leaving.
+    # Blender 4.2-5.3 offer no quieter way (Bone.head_local and friends are
+    # read-only, and bones cannot be added outside Edit Mode).
     bpy.ops.object.mode_set(mode='EDIT')
     try:
         _build_edit_bones(bpy.data.objects[ob.name].data.edit_bones, names, stale, layout)

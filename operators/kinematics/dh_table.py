@@ -7,7 +7,25 @@ from ...animtools.kinematics import PRESETS
 from .. import _common
 from . import dh_data
 
-PRESET_ITEMS = [(_common.blender_name(key), chain.name, f"{chain.n} joints, {chain.convention} DH") for key, chain in PRESETS.items()]
+#: How menus and enum lists show each preset.  The chain's own name (the core's
+#: data, written into exported tables) stays as it is; these are only labels.
+PRESET_LABELS = {
+    "planar_3r": "Planar 3R Arm (Table B.3)",
+    "ball_and_socket": "Ball-and-Socket Arm (Table B.4)",
+    "puma560": "Puma 560",
+    "stanford": "Stanford Arm",
+    "ur5": "UR5",
+    "panda": "Franka Panda",
+}
+
+
+def preset_label(key):
+    """The UI label of the core preset ``key`` (its chain name, capitalized, when it has no label here)."""
+    return PRESET_LABELS.get(key) or PRESETS[key].name[:1].upper() + PRESETS[key].name[1:]
+
+
+PRESET_ITEMS = [(_common.blender_name(key), preset_label(key), f"{chain.n} joints, {chain.convention} DH")
+                for key, chain in PRESETS.items()]
 
 
 def _active_table(context):
@@ -24,11 +42,25 @@ def _poll_armature(cls, context):
     if dh_data.table(context.active_object) is None:
         cls.poll_message_set("The active object must be an armature")
         return False
+    problem = _common.not_editable(context.active_object)
+    if problem:
+        cls.poll_message_set(problem)
+        return False
+    return True
+
+
+def _poll_joints(cls, context, least):
+    if not _poll_armature(cls, context):
+        return False
+    if len(context.active_object.animtools_dh.joints) < least:
+        cls.poll_message_set("The DH table has no joints" if least == 1 else
+                             f"The DH table needs at least {least} joints")
+        return False
     return True
 
 
 class ANIMTOOLS_OT_dh_joint_add(bpy.types.Operator):
-    """Add a revolute joint after the active one"""
+    """Add a revolute joint after the active one in the active armature's DH table"""
 
     bl_idname = "animtools.dh_joint_add"
     bl_label = "Add DH Joint"
@@ -53,13 +85,15 @@ class ANIMTOOLS_OT_dh_joint_add(bpy.types.Operator):
 
 
 class ANIMTOOLS_OT_dh_joint_remove(bpy.types.Operator):
-    """Remove the active joint from the table (its bone goes at the next build)"""
+    """Remove the active joint from the active armature's DH table (its bone goes at the next build)"""
 
     bl_idname = "animtools.dh_joint_remove"
     bl_label = "Remove DH Joint"
     bl_options = {'REGISTER', 'UNDO'}
 
-    poll = classmethod(_poll_armature)
+    @classmethod
+    def poll(cls, context):
+        return _poll_joints(cls, context, 1)
 
     @_common.reports_errors
     def execute(self, context):
@@ -72,15 +106,18 @@ class ANIMTOOLS_OT_dh_joint_remove(bpy.types.Operator):
 
 
 class ANIMTOOLS_OT_dh_joint_move(bpy.types.Operator):
-    """Move the active joint up or down the chain"""
+    """Move the active joint up or down the chain of the active armature's DH table"""
 
     bl_idname = "animtools.dh_joint_move"
     bl_label = "Move DH Joint"
     bl_options = {'REGISTER', 'UNDO'}
 
-    direction: bpy.props.EnumProperty(name="Direction", items=[('UP', "Up", ""), ('DOWN', "Down", "")])
+    direction: bpy.props.EnumProperty(name="Direction", description="Which way the joint moves", items=[
+        ('UP', "Up", "Toward the base"), ('DOWN', "Down", "Toward the tool")])
 
-    poll = classmethod(_poll_armature)
+    @classmethod
+    def poll(cls, context):
+        return _poll_joints(cls, context, 2)
 
     @_common.reports_errors
     def execute(self, context):
@@ -100,7 +137,7 @@ class ANIMTOOLS_OT_dh_load_preset(bpy.types.Operator):
     bl_label = "Load DH Preset"
     bl_options = {'REGISTER', 'UNDO'}
 
-    preset: bpy.props.EnumProperty(name="Preset", items=PRESET_ITEMS)
+    preset: bpy.props.EnumProperty(name="Preset", items=PRESET_ITEMS, description="The published table to load")
 
     poll = classmethod(_poll_armature)
 
@@ -109,7 +146,8 @@ class ANIMTOOLS_OT_dh_load_preset(bpy.types.Operator):
         dh = _active_table(context)
         chain = PRESETS[_common.core_name(self.preset)]
         dh_data.fill_table(dh, chain)
-        self.report({'INFO'}, f"Loaded {chain.name}; press Build Armature to rebuild the bones")
+        self.report({'INFO'}, f"Loaded {preset_label(_common.core_name(self.preset))};"
+                              " press Build DH Armature to rebuild the bones")
         return {'FINISHED'}
 
 

@@ -11,11 +11,13 @@ _AXES = [('X', "X", "The object's local X axis"), ('Y', "Y", "The object's local
 
 
 class ANIMTOOLS_OT_closest_points(bpy.types.Operator):
-    """Create a segment between the closest points of two objects' axis lines"""
+    """Create a segment between the closest points of two objects' axis lines, and report their distance
+    (Eq. B.30)"""
 
     bl_idname = "animtools.closest_points"
-    bl_label = "Closest Points Between Axes"
+    bl_label = "Closest Points"
     bl_options = {'REGISTER', 'UNDO'}
+    reference = "Eq. B.30"
 
     object: bpy.props.StringProperty(name="Object", description="First object (empty: the active object)")
     target: bpy.props.StringProperty(name="Target", description="Second object (empty: the other selected one)")
@@ -32,8 +34,7 @@ class ANIMTOOLS_OT_closest_points(bpy.types.Operator):
         m1, m2 = _common.world_matrix(first), _common.world_matrix(second)
         result = maths.closest_points_between_lines(m1[:3, 3], m1[:3, column], m2[:3, 3], m2[:3, column])
 
-        prefs = _common.preferences(context)
-        collection = _common.ensure_collection(context, prefs.collection_name)
+        collection = _common.output_collection(context)
         name = f"Closest {first.name} {second.name}"
         mesh = bpy.data.meshes.new(name)
         mesh.from_pydata([tuple(result.point_on_first), tuple(result.point_on_second)], [(0, 1)], [])

@@ -10,11 +10,12 @@ from .. import _common, _keyframes
 
 
 class ANIMTOOLS_OT_bake_slerp(bpy.types.Operator):
-    """Key the object's rotation turning at constant angular speed to the target's orientation"""
+    """Key the object's rotation turning at constant angular speed to the target's orientation (slerp, B.3.4)"""
 
     bl_idname = "animtools.bake_slerp"
     bl_label = "Bake Slerp to Target"
     bl_options = {'REGISTER', 'UNDO'}
+    reference = "B.3.4"
 
     object: bpy.props.StringProperty(name="Object", description="Object to animate (empty: the active object)")
     target: bpy.props.StringProperty(name="Target", description="Object whose orientation is reached (empty: the other selected one)")
@@ -31,6 +32,7 @@ class ANIMTOOLS_OT_bake_slerp(bpy.types.Operator):
         source, target = _common.resolve_objects(context, (self.object, self.target), fallback='ACTIVE_FIRST',
                                                  count=2, what="Bake slerp")
         _common.check_editable(source)
+        _common.check_unlocked(source, "rotation_quaternion")
         frames = _common.frame_range(self.frame_start, self.frame_end)
 
         basis = np.array(source.matrix_basis, dtype=np.float64)

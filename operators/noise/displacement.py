@@ -121,7 +121,9 @@ def cache_paths(template, meshes):
     """(filepath as stored in the modifier, absolute path) of each mesh's PC2 cache.
 
     ``{object}`` becomes :func:`_files.file_name_for` of the object's name,
-    so every object has a file of its own.  Two meshes of this bake, or a
+    so every object has a file of its own; a ``//`` path in a .blend that
+    has not been saved goes to Blender's temporary folder
+    (:func:`_common.unsaved_fallback`).  Two meshes of this bake, or a
     mesh and another object's earlier cache, that would still share a file
     (a template without ``{object}``, a case-insensitive file system) are
     refused by name.
@@ -130,8 +132,7 @@ def cache_paths(template, meshes):
         raise _common.OperatorInputError("No cache file given: set the file path")
     if len(meshes) > 1 and "{object}" not in template:
         raise _common.OperatorInputError("Several meshes need '{object}' in the file path, one cache each")
-    if template.startswith("//") and not bpy.data.filepath:
-        raise _common.OperatorInputError(f"{template!r} is relative to the .blend, which has not been saved yet")
+    template = _common.unsaved_fallback(template)
     paths, owners = [], {}
     for ob in meshes:
         filepath = template.replace("{object}", _files.file_name_for(ob.name))
@@ -232,13 +233,17 @@ def write_shape_keys(ob, samples):
 
 
 class ANIMTOOLS_OT_bake_noise_displacement(DisplacementProperties, bpy.types.Operator):
-    """Displace the selected meshes by animated noise and bake it to a point cache or shape keys"""
+    """Displace the selected meshes by animated noise and bake it to a point cache or shape keys
+    (value noise and turbulence, B.6.1-B.6.2)"""
 
     bl_idname = "animtools.bake_noise_displacement"
     bl_label = "Bake Noise Displacement"
     bl_options = {'REGISTER', 'UNDO'}
+    reference = "B.6.1-B.6.2"
 
-    objects: bpy.props.StringProperty(name="Objects", description="Comma-separated mesh names (empty: selection)")
+    objects: bpy.props.StringProperty(
+        name="Objects", description="Comma-separated mesh names (empty: the selection); "
+                                    "quote a name holding a comma: \"Rock, big\"")
 
     poll = classmethod(_common.poll_object_mode)
 
@@ -271,11 +276,14 @@ class ANIMTOOLS_OT_bake_noise_displacement(DisplacementProperties, bpy.types.Ope
                 attach_cache(bpy.data.objects[ob.name], filepath, self.frame_start)
             noise_seconds, write_seconds = (sum(t[i] for t in timings) for i in (0, 1))
             detail = f": noise {noise_seconds:.2f} s, writing {write_seconds:.2f} s"
+            if _common.unsaved_fallback(self.filepath) != self.filepath:
+                detail += ". " + _common.temporary_folder_note()
         else:
             for ob, samples in zip(meshes, shapes):
                 write_shape_keys(bpy.data.objects[ob.name], samples)
             detail = " to shape keys"
-        self.report({'INFO'}, f"Baked {len(frames)} frames of {len(meshes)} mesh(es){detail}")
+        self.report({'INFO'}, f"Baked {_common.count_noun(len(frames), 'frame')} of "
+                              f"{_common.count_noun(len(meshes), 'mesh', 'meshes')}{detail}")
         return {'FINISHED'}
 
     @staticmethod

@@ -82,7 +82,8 @@ def refresh_previews(scene, depsgraph=None):
 
 
 class ANIMTOOLS_OT_noise_preview(bpy.types.Operator):
-    """Show (or hide) the noise displacement of the current frame on the selected meshes, without baking"""
+    """Show (or hide) the noise displacement of the current frame on the selected meshes, without baking
+    (acts on the selection)"""
 
     bl_idname = "animtools.noise_preview"
     bl_label = "Preview Noise"

@@ -38,33 +38,39 @@ class NoiseProperties:
     """
 
     amplitude: bpy.props.FloatProperty(name="Amplitude", default=0.1, soft_min=0.0, subtype='DISTANCE',
-                                       description="Largest displacement: the noise is normalised by its bound")
-    frequency: bpy.props.FloatProperty(name="Frequency", default=1.0, soft_min=1e-6, soft_max=100.0,
+                                       description="Largest displacement: the noise is normalized by its bound")
+    frequency: bpy.props.FloatProperty(name="Frequency", default=1.0, soft_min=1e-6, soft_max=100.0, precision=3,
                                        description="Lattice cells per unit length")
     octaves: bpy.props.IntProperty(name="Octaves", default=4, soft_min=1, soft_max=MAX_OCTAVES,
                                    description="Doubling frequencies summed (1 for plain noise)")
-    mode: bpy.props.EnumProperty(name="Mode", items=MODE_ITEMS, default='FRACTAL')
+    mode: bpy.props.EnumProperty(name="Mode", items=MODE_ITEMS, default='FRACTAL',
+                                 description="How octaves of the book's value noise combine (B.6.1-B.6.2)")
     seed: bpy.props.IntProperty(name="Seed", default=0, soft_min=0,
                                 description="Names one noise field on every machine")
-    speed: bpy.props.FloatProperty(name="Speed", default=0.05, soft_min=0.0, soft_max=1.0,
+    speed: bpy.props.FloatProperty(name="Speed", default=0.05, soft_min=0.0, soft_max=1.0, precision=3,
                                    description="Lattice cells per frame at the base frequency")
-    loop_period: bpy.props.IntProperty(name="Loop", default=0, soft_min=0,
+    loop_period: bpy.props.IntProperty(name="Loop Period", default=0, soft_min=0,
                                        description="Frames after which the motion repeats exactly (0: no loop)")
-    frame_start: bpy.props.IntProperty(name="Start", default=1)
-    frame_end: bpy.props.IntProperty(name="End", default=250)
+    frame_start: bpy.props.IntProperty(name="Start", default=1, description="First frame baked")
+    frame_end: bpy.props.IntProperty(name="End", default=250, description="Last frame baked")
 
 
 class DisplacementProperties(NoiseProperties):
     """A noise field plus how it displaces meshes and where the bake goes."""
 
-    direction: bpy.props.EnumProperty(name="Direction", items=DIRECTION_ITEMS, default='NORMAL')
-    space: bpy.props.EnumProperty(name="Space", items=SPACE_ITEMS, default='OBJECT')
-    vertex_group: bpy.props.StringProperty(name="Vertex Group", description="Mask: displacement scaled by its weights")
-    output: bpy.props.EnumProperty(name="Output", items=[
+    direction: bpy.props.EnumProperty(name="Direction", items=DIRECTION_ITEMS, default='NORMAL',
+                                      description="Which way the vertices move")
+    space: bpy.props.EnumProperty(name="Space", items=SPACE_ITEMS, default='OBJECT',
+                                  description="Where the noise field is fixed: to the object or to the world")
+    vertex_group: bpy.props.StringProperty(name="Vertex Group",
+                                           description="Mask: displacement scaled by its weights (empty: every vertex)")
+    output: bpy.props.EnumProperty(name="Output", description="Where the bake goes", items=[
         ('PC2', "Point Cache", "A PC2 file played by a Mesh Cache modifier"),
         ('SHAPE_KEYS', "Shape Keys", "One shape key per frame (small bakes)")], default='PC2')
-    filepath: compat.file_path_property(name="File", default="//noise/{object}.pc2",
-                                        description="PC2 file; {object} becomes the object's name, // the .blend's folder")
+    filepath: compat.file_path_property(
+        name="File", default="//noise/{object}.pc2",
+        description="PC2 file; {object} becomes the object's name, // the .blend's folder"
+                    " (Blender's temporary folder while the .blend is not saved)")
 
 
 def settings_of(props):
@@ -93,7 +99,8 @@ _register_classes, _unregister_classes = bpy.utils.register_classes_factory(clas
 
 def register():
     _register_classes()
-    bpy.types.Scene.animtools_noise = bpy.props.PointerProperty(type=ANIMTOOLS_PG_noise_settings)
+    bpy.types.Scene.animtools_noise = bpy.props.PointerProperty(
+        type=ANIMTOOLS_PG_noise_settings, name="Noise Settings", description="The Noise panel's settings (AnimTools)")
 
 
 def unregister():

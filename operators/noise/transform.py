@@ -35,11 +35,12 @@ def _base_values(ob, data_path, frames):
 
 
 class ANIMTOOLS_OT_bake_noise_transform(NoiseProperties, bpy.types.Operator):
-    """Key noise on the selected objects' transforms; each object follows its own part of the field"""
+    """Key noise on the selected objects' transforms; each object follows its own part of the field (B.6)"""
 
     bl_idname = "animtools.bake_noise_transform"
     bl_label = "Bake Noise to Transforms"
     bl_options = {'REGISTER', 'UNDO'}
+    reference = "B.6"
 
     objects: bpy.props.StringProperty(
         name="Objects", description='Comma-separated names, "in quotes" where a name has a comma or edge spaces'
@@ -49,8 +50,8 @@ class ANIMTOOLS_OT_bake_noise_transform(NoiseProperties, bpy.types.Operator):
                                       description="Largest location offset (0: leave location alone)")
     rotation: bpy.props.FloatProperty(name="Rotation", default=math.radians(5.0), soft_min=0.0, subtype='ANGLE',
                                       description="Largest rotation offset per Euler axis (0: leave rotation alone)")
-    scale: bpy.props.FloatProperty(name="Scale", default=0.0, soft_min=0.0,
-                                   description="Largest scale offset (0: leave scale alone)")
+    scale: bpy.props.FloatProperty(name="Scale", default=0.0, soft_min=0.0, precision=3,
+                                   description="Largest scale offset, as a factor (0: leave scale alone)")
 
     poll = classmethod(_common.poll_object_mode)
 
@@ -66,6 +67,9 @@ class ANIMTOOLS_OT_bake_noise_transform(NoiseProperties, bpy.types.Operator):
         settings = settings_of(self)
         for ob in objects:
             _common.check_editable(ob)
+            for name, path in CHANNELS:
+                if name in amplitudes:
+                    _common.check_unlocked(ob, path)
             if "rotation" in amplitudes and ob.rotation_mode not in {'XYZ', 'XZY', 'YXZ', 'YZX', 'ZXY', 'ZYX'}:
                 raise _common.OperatorInputError(
                     f"{ob.name!r} rotates by {ob.rotation_mode}; noise is keyed on Euler channels")
@@ -81,7 +85,8 @@ class ANIMTOOLS_OT_bake_noise_transform(NoiseProperties, bpy.types.Operator):
                 for index in range(3):
                     fcurve = compat.ensure_fcurve(ob, path, index, group_name="Object Transforms")
                     _keyframes.replace_keys_in_range(fcurve, frames, values[:, index])
-        self.report({'INFO'}, f"Keyed {len(frames)} frames of noise on {len(objects)} object(s)")
+        self.report({'INFO'}, f"Keyed {_common.count_noun(len(frames), 'frame')} of noise on "
+                              f"{_common.count_noun(len(objects), 'object')}")
         return {'FINISHED'}
 
 

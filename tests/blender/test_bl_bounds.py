@@ -7,7 +7,8 @@ import bpy
 import numpy as np
 import pytest
 
-COLLECTION = "AnimTools Bounds"
+#: The add-on preference "Output Collection" at its default.
+COLLECTION = "AnimTools"
 
 
 def mesh_object(name, vertices, faces=(), location=(0.0, 0.0, 0.0), rotation=(0.0, 0.0, 0.0)):
@@ -125,7 +126,7 @@ def test_a_sphere_beyond_single_precision_is_refused_before_anything_is_made(cor
             bpy.ops.animtools.bounding_sphere(objects="Huge", add_mesh=add_mesh)
     assert sorted(bpy.data.objects.keys()) == before
     assert COLLECTION not in bpy.data.collections
-    assert not bpy.data.meshes.get("Huge mesh")
+    assert not bpy.data.meshes.get("Huge_sphere_mesh")
 
 
 def test_only_the_enclosing_mesh_of_a_3e38_sphere_would_overflow(core):
@@ -182,10 +183,10 @@ def test_one_volume_for_the_whole_selection_and_parenting(core):
     subdivided_cube("Second", cuts=1, location=(3.0, 0.0, 0.0))
     bpy.ops.animtools.bounding_box(objects="First,Second", kind='AABB', group='ALL')
     (both,) = created()
-    assert both.name == "Selection"
+    assert both.name == "Selection_box"
     assert both["animtools_volume"] == pytest.approx(8.0 * 2.0 * 2.0, rel=1e-6)  # x from -4 to 4
     bpy.ops.animtools.bounding_box(objects="First", kind='AABB', parent=True, prefix="child ")
-    child = bpy.data.objects["child First"]
+    child = bpy.data.objects["child First_box"]
     assert child.parent == first
     bpy.context.view_layer.update()
     corners = np.array([tuple(child.matrix_world @ v.co) for v in child.data.vertices])
@@ -291,8 +292,8 @@ def test_long_source_names_give_whole_output_names_or_a_refusal_for_colliders(co
     ob = subdivided_cube(name, cuts=1)
     assert bpy.ops.animtools.bounding_box(objects=ob.name, prefix="Box ") == {'FINISHED'}
     (box,) = created()
-    # Cut at a character boundary: readable, and within the limit.
-    assert box.name.startswith("Box Ж") and set(box.name[4:]) == {"Ж"}
+    # The source name is cut at a character boundary, the kind kept: readable, and within the limit.
+    assert box.name.startswith("Box Ж") and box.name.endswith("_box") and set(box.name[4:-4]) == {"Ж"}
     assert len(box.name.encode()) <= longest
     before = set(bpy.data.objects.keys())
     with pytest.raises(RuntimeError, match="Blender keeps at most"):

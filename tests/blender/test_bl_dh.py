@@ -504,7 +504,7 @@ def test_rename_onto_a_bone_that_is_not_a_joint_is_refused(core):
     bpy.ops.object.mode_set(mode='OBJECT')
     ob.animtools_dh.joints[3].name = "prop"
     before = rig_state(ob)
-    with pytest.raises(RuntimeError, match="'prop' already belong to bones that are not DH joints"):
+    with pytest.raises(RuntimeError, match="'prop' already belongs to a bone that is not a DH joint"):
         bpy.ops.animtools.dh_build_armature()
     assert rig_state(ob) == before
 

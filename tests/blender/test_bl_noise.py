@@ -95,8 +95,6 @@ def test_non_meshes_and_unwritable_paths_are_refused(tmp_path, make_empty):
     blocker.write_text("not a folder")
     with pytest.raises(RuntimeError, match="Cannot create folder"):
         bpy.ops.animtools.bake_noise_displacement(objects="Grid", filepath=str(blocker / "a.pc2"), **SETTINGS)
-    with pytest.raises(RuntimeError, match="has not been saved"):
-        bpy.ops.animtools.bake_noise_displacement(objects="Grid", filepath="//a.pc2", **SETTINGS)
     assert not bpy.data.objects["Grid"].modifiers
 
 

@@ -167,7 +167,7 @@ def test_curve_with_one_key_or_non_finite_values_is_refused(modules, animated):
     lonely = modules["compat"].ensure_fcurve(animated, "scale", 0)
     modules["keyframes"].write_keys(lonely, [1.0], [1.0])
     before = keys_of(modules, animated)
-    with pytest.raises(RuntimeError, match=r"scale\[0\] has 1 key\(s\); TCB needs at least 2"):
+    with pytest.raises(RuntimeError, match=r"scale\[0\] has 1 key; TCB needs at least 2"):
         bpy.ops.animtools.tcb_interpolate(object="Mover")
     for old, new in zip(before, keys_of(modules, animated)):
         np.testing.assert_array_equal(old, new)
@@ -222,7 +222,7 @@ def test_refresh_reports_and_keeps_a_record_whose_curve_is_gone(core, modules, a
     capfd.readouterr()
     assert bpy.ops.animtools.tcb_refresh() == {'FINISHED'}
     report = capfd.readouterr().out
-    assert "Solved 2 TCB curve(s); kept the settings of 1 whose F-curve is gone: 'MoverAction' location[2]" in report
+    assert "Solved 2 TCB curves; kept the settings of 1 whose F-curve is gone: 'MoverAction' location[2]" in report
     records = animated.animation_data.action.animtools_tcb
     assert sorted(r.array_index for r in records) == [0, 1, 2]
     expected = core.curves.kochanek_bartels(FRAMES, VALUES[0], [0, -0.5, 0.3, 0.3, 0])
