@@ -4,7 +4,7 @@
 import bpy
 
 from ..operators._common import count_noun
-from ..operators.curves import channels, tcb_solve
+from ..operators.curves import channels, tcb_data, tcb_solve
 from ._common import SidebarTab, draw_tool, split_layout
 
 
@@ -57,9 +57,13 @@ class ANIMTOOLS_PT_graph_editor_tcb(SidebarTab, bpy.types.Panel):
         column.prop(record, "rule")
         column.prop(record, "end")
         column.prop(record, "tolerance")
-        if len(record.inserted):
-            layout.label(text=f"Ease: {count_noun(len(record.inserted), 'added key')}, "
-                              f"error {record.max_error:.2g}")
+        inserted = len(tcb_data.inserted_frames(record))
+        if inserted:
+            layout.label(text=f"Ease: {count_noun(inserted, 'added key')}, error {record.max_error:.2g}")
+        if not tcb_data.has_arrays(record):
+            # Settings of a file saved by an older AnimTools, not yet moved into arrays (a panel cannot write).
+            layout.label(text="Refresh TCB Curves to edit these keys")
+            return
         key = tcb_solve.active_key(fcurve, record, context.scene.frame_current)
         if key is None:
             layout.label(text="Select a TCB key to edit it")
@@ -68,7 +72,9 @@ class ANIMTOOLS_PT_graph_editor_tcb(SidebarTab, bpy.types.Panel):
         box.label(text=f"Key at Frame {key.frame:g}")
         column = split_layout(box.column())
         for name in tcb_solve.PARAMETERS:
-            column.prop(key, name, slider=True)
+            # One element of the record's per-key array, drawn as that setting's slider.
+            column.prop(record, f'["{tcb_data.array_name(name)}"]', index=key.position, slider=True,
+                        text=tcb_data.parameter_label(name))
 
 
 classes = (ANIMTOOLS_PT_view3d_curves, ANIMTOOLS_PT_graph_editor, ANIMTOOLS_PT_graph_editor_tcb)

@@ -3,9 +3,18 @@
 
 ``Action.animtools_tcb`` holds one record per F-curve that TCB was applied
 to: the channel it belongs to, its rule, end condition and ease tolerance,
-one entry per key the user set (frame plus t, c, b and ease), the frames of
-the keys AnimTools inserted to represent ease, and a signature of the keys
-as last solved, so an edit can be noticed and the curve solved again.
+the settings of the keys the user set (frame, position, t, c, b and ease),
+the frames of the keys AnimTools inserted to represent ease, and a signature
+of the keys as last solved, so an edit can be noticed and the curve solved
+again.
+
+The per-key settings are ID-property arrays on the record, one per field
+(``key_frame``, ``key_index``, ``key_tension``, ...; ``inserted_frame``), so a
+whole curve is read and written at once: a collection item per key costs
+one Python ``add()`` and per-item property access, seconds on a 100k-key
+curve.  Files written before keep their settings in the ``keys`` and
+``inserted`` collections; :func:`key_settings` and :func:`inserted_frames`
+read them while no arrays exist, and storing moves them into arrays.
 
 A record belongs to its action and is identified by ``(data_path,
 array_index)``.  The slot identifier it also keeps only tells apart curves
@@ -16,9 +25,14 @@ slots at all, and renaming a slot changes its identifier.  See
 :func:`pair_records`.
 """
 
+from typing import NamedTuple
+
 import bpy
+import numpy as np
 
 from .. import _properties, compat
+
+PARAMETERS = ("tension", "continuity", "bias", "ease_to", "ease_from")
 
 RULE_ITEMS = [
     ('TIME_ADJUSTED', "Time Adjusted", "Keep speed continuous in time on unevenly spaced keys"),
@@ -33,6 +47,8 @@ END_ITEMS = [
 ]
 
 
+# The collections below hold the settings of files written before the arrays;
+# they stay registered so such files keep every setting.
 class ANIMTOOLS_PG_tcb_key(_properties.TCBProperties, _properties.EaseProperties, bpy.types.PropertyGroup):
     # No update callbacks on the parameters: the depsgraph handler notices an
     # edit through the record's signature (and Python update callbacks on
@@ -55,15 +71,93 @@ class ANIMTOOLS_PG_tcb_curve(bpy.types.PropertyGroup):
     tolerance: bpy.props.FloatProperty(name="Tolerance", default=1e-3, soft_min=1e-7, precision=4,
                                        description="Ease tolerance: largest distance between the keys Blender plays"
                                                    " and the exact eased curve")
-    keys: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_tcb_key, name="TCB Keys",
-                                       description="The keys under TCB control, with their settings")
-    inserted: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_frame, name="Inserted Keys",
-                                           description="Keys AnimTools added to represent ease")
+    keys: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_tcb_key, name="TCB Keys (Old Files)",
+                                       description="The keys under TCB control, as files saved before the "
+                                                   "per-key arrays store them")
+    inserted: bpy.props.CollectionProperty(type=ANIMTOOLS_PG_frame, name="Inserted Keys (Old Files)",
+                                           description="Keys AnimTools added to represent ease, as files saved "
+                                                       "before the per-key arrays store them")
     key_count: bpy.props.IntProperty(name="Keys", description="Number of the curve's own keys as last solved")
     signature: bpy.props.StringProperty(name="Signature", options={'HIDDEN'},
                                         description="Digest of the keys as last solved, to notice edits")
     max_error: bpy.props.FloatProperty(name="Ease Error", precision=4,
                                        description="Error bound achieved at the last solve")
+
+
+_FRAME = "key_frame"
+_INDEX = "key_index"
+_INSERTED = "inserted_frame"
+
+
+def array_name(parameter):
+    """The ID property holding ``parameter`` (one of :data:`PARAMETERS`) of every key of a record."""
+    return f"key_{parameter}"
+
+
+class KeySettings(NamedTuple):
+    """The settings of a record's TCB keys, one entry per key, in stored order."""
+
+    frames: np.ndarray
+    indices: np.ndarray
+    values: dict
+
+
+def has_arrays(record):
+    """True once the record keeps its per-key settings in arrays (not in an old file's collections)."""
+    return _FRAME in record
+
+
+def key_settings(record):
+    """Every TCB key of ``record`` (frames, positions, the five values) as arrays."""
+    if has_arrays(record):
+        return KeySettings(np.array(record[_FRAME], dtype=np.float64), np.array(record[_INDEX], dtype=np.int64),
+                           {name: np.array(record[array_name(name)], dtype=np.float64) for name in PARAMETERS})
+    keys = record.keys
+    fields = {name: np.empty(len(keys), dtype=np.float64) for name in ("frame", *PARAMETERS)}
+    for name, buffer in fields.items():
+        keys.foreach_get(name, buffer)
+    indices = np.empty(len(keys), dtype=np.int32)
+    keys.foreach_get("index", indices)
+    return KeySettings(fields.pop("frame"), indices.astype(np.int64), fields)
+
+
+def inserted_frames(record):
+    """Frames of the keys AnimTools inserted to represent ease."""
+    if has_arrays(record):
+        return np.array(record[_INSERTED], dtype=np.float64)
+    frames = np.empty(len(record.inserted), dtype=np.float64)
+    record.inserted.foreach_get("frame", frames)
+    return frames
+
+
+def store(record, settings, inserted):
+    """Keep ``settings`` (a :class:`KeySettings`) and the ``inserted`` frames in the record's arrays."""
+    record[_FRAME] = np.ascontiguousarray(settings.frames, dtype=np.float64)
+    record[_INDEX] = np.ascontiguousarray(settings.indices, dtype=np.int32)
+    for name in PARAMETERS:
+        record[array_name(name)] = np.ascontiguousarray(settings.values[name], dtype=np.float64)
+        # The panel's sliders draw these arrays: give them the settings' own limits and tooltip.
+        rna = ANIMTOOLS_PG_tcb_key.bl_rna.properties[name]
+        record.id_properties_ui(array_name(name)).update(
+            description=rna.description, soft_min=rna.soft_min, soft_max=rna.soft_max, precision=3)
+    record[_INSERTED] = np.ascontiguousarray(inserted, dtype=np.float64)
+    # Settings of an old file live on in the arrays now; two copies could disagree.
+    if len(record.keys):
+        record.keys.clear()
+    if len(record.inserted):
+        record.inserted.clear()
+
+
+def parameter_label(parameter):
+    """The setting's name as its slider shows it ("Ease To")."""
+    return ANIMTOOLS_PG_tcb_key.bl_rna.properties[parameter].name
+
+
+def set_key_value(record, position, name, value):
+    """Set ``name`` of the record's ``position``-th TCB key, as the panel's slider does."""
+    if not has_arrays(record):
+        store(record, key_settings(record), inserted_frames(record))
+    record[array_name(name)][position] = value
 
 
 def pair_records(action):

@@ -19,10 +19,14 @@ def _after_load(filepath):
     # Records of a file saved before 4.4 name slot ''.  They pair with their
     # curve while it is the only one of its channel; storing the slot
     # Blender gave the curve on loading keeps them paired after the action
-    # gains more slots.
+    # gains more slots.  Records of a file saved before the per-key arrays
+    # move their settings into arrays once, here, not in every handler call.
     for action in bpy.data.actions:
         if action.library is None and hasattr(action, "animtools_tcb"):
             tcb_data.adopt_all(action)
+            for record, fcurve in tcb_data.pair_records(action):
+                if fcurve is not None:
+                    tcb_solve.upgrade(record, fcurve)
 
 
 def register():

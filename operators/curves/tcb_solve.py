@@ -2,7 +2,8 @@
 """Solve an F-curve's TCB keys with the core and write the result as Bezier keys.
 
 Reading and writing go through ``foreach_get``/``foreach_set`` on every key
-attribute at once.  Planning (:func:`plan`) never changes Blender data, so
+attribute at once, and the record's per-key settings are arrays
+(:mod:`.tcb_data`), so no step runs Python once per key.  Planning (:func:`plan`) never changes Blender data, so
 an operator can plan every curve first and write only when all succeeded.
 """
 
@@ -38,7 +39,7 @@ KEY_FIELDS = {
     "back": (1, np.float32), "amplitude": (1, np.float32), "period": (1, np.float32),
     "select_control_point": (1, bool), "select_left_handle": (1, bool), "select_right_handle": (1, bool),
 }
-PARAMETERS = ("tension", "continuity", "bias", "ease_to", "ease_from")
+PARAMETERS = tcb_data.PARAMETERS
 # Keys AnimTools inserted to represent ease are found by frame, to this precision.
 _FRAME_MATCH = 1e-3
 
@@ -53,22 +54,69 @@ def read_points(fcurve):
     return points
 
 
+def read_frames_and_values(fcurve):
+    """The keys' ``co`` alone, (n, 2) float32: all a signature needs."""
+    co = np.empty(2 * len(fcurve.keyframe_points), dtype=np.float32)
+    fcurve.keyframe_points.foreach_get("co", co)
+    return co.reshape(-1, 2)
+
+
 def write_points(fcurve, points):
     keys = fcurve.keyframe_points
-    keys.clear()
-    keys.add(len(points["co"]))
+    # Every stored attribute is written below, so keys of the same count are overwritten in place.
+    if len(keys) != len(points["co"]):
+        keys.clear()
+        keys.add(len(points["co"]))
     for name, (_, dtype) in KEY_FIELDS.items():
         keys.foreach_set(name, np.ascontiguousarray(points[name], dtype=dtype).reshape(-1))
     fcurve.update()
 
 
-def signature(points, record):
-    """A digest of the keys' frames and values and the record's settings, to notice edits."""
-    digest = hashlib.sha1(np.ascontiguousarray(points["co"], dtype=np.float32).tobytes())
+# Marks a signature of array settings; one without it is an old file's (legacy_signature).
+_SIGNATURE_PREFIX = "2:"
+
+
+def signature(co, record):
+    """A digest of the keys' frames and values (``co``, (n, 2)) and the record's settings, to notice edits."""
+    digest = hashlib.sha1(np.ascontiguousarray(co, dtype=np.float32).tobytes())
+    digest.update(repr((record.rule, record.end, record.tolerance)).encode())
+    settings = tcb_data.key_settings(record)
+    digest.update(np.ascontiguousarray(settings.indices, dtype=np.int64).tobytes())
+    for name in PARAMETERS:
+        digest.update(np.ascontiguousarray(settings.values[name], dtype=np.float64).tobytes())
+    return _SIGNATURE_PREFIX + digest.hexdigest()
+
+
+def legacy_signature(co, record):
+    """The signature files saved before the per-key arrays hold, from the record's old ``keys`` collection."""
+    digest = hashlib.sha1(np.ascontiguousarray(co, dtype=np.float32).tobytes())
     settings = [record.rule, record.end, record.tolerance]
     settings += [(key.index, *(getattr(key, name) for name in PARAMETERS)) for key in record.keys]
     digest.update(repr(settings).encode())
     return digest.hexdigest()
+
+
+def upgrade(record, fcurve):
+    """Move an old file's per-key collections into arrays, keeping its signature valid where it was.
+
+    A record whose keys were not edited since its last solve then needs no
+    solve, and one that was (by a version without the handler) still gets one.
+    """
+    if tcb_data.has_arrays(record):
+        return
+    co = read_frames_and_values(fcurve)
+    was_current = record.signature == legacy_signature(co, record)
+    tcb_data.store(record, tcb_data.key_settings(record), tcb_data.inserted_frames(record))
+    if was_current:
+        record.signature = signature(co, record)
+
+
+class ActiveKey(NamedTuple):
+    """The panel's key: its position among the record's TCB keys, its frame and its position on the curve."""
+
+    position: int
+    frame: float
+    index: int
 
 
 class Parameters(NamedTuple):
@@ -103,8 +151,11 @@ def record_for(fcurve):
 
 
 def active_key(fcurve, record, frame):
-    """The record's key for the selected key nearest ``frame`` (the panel's "active" key), or None."""
-    if record is None or not len(record.keys):
+    """The record's key (an :class:`ActiveKey`) for the selected key nearest ``frame``, or None."""
+    if record is None:
+        return None
+    settings = tcb_data.key_settings(record)
+    if not len(settings.indices):
         return None
     points = read_points(fcurve)
     own = ~split_inserted(points, record)
@@ -114,10 +165,12 @@ def active_key(fcurve, record, frame):
         return None
     candidates = np.flatnonzero(selected)
     nearest = candidates[np.argmin(np.abs(frames[candidates] - frame))]
-    for key in record.keys:
-        if key.index == nearest and abs(key.frame - frames[nearest]) <= _FRAME_MATCH:
-            return key
-    return None
+    matches = np.flatnonzero((settings.indices == nearest)
+                             & (np.abs(settings.frames - frames[nearest]) <= _FRAME_MATCH))
+    if not len(matches):
+        return None
+    position = int(matches[0])
+    return ActiveKey(position, float(settings.frames[position]), int(nearest))
 
 
 def describe(fcurve):
@@ -127,12 +180,15 @@ def describe(fcurve):
 def split_inserted(points, record):
     """Mask of keys that AnimTools inserted for ease (and may replace)."""
     frames = points["co"][:, 0].astype(np.float64)
-    inserted = np.array([item.frame for item in record.inserted]) if record is not None else np.zeros(0)
+    inserted = np.sort(tcb_data.inserted_frames(record)) if record is not None else np.zeros(0)
     generated = points["type"] == KEY_TYPES['GENERATED']
     if not len(inserted):
         return np.zeros(len(frames), dtype=bool)
-    near = np.min(np.abs(frames[:, None] - inserted[None, :]), axis=1) <= _FRAME_MATCH
-    return near & generated
+    # The nearest inserted frame is one of the two around each key's frame.
+    after = np.clip(np.searchsorted(inserted, frames), 0, len(inserted) - 1)
+    before = np.maximum(after - 1, 0)
+    distance = np.minimum(np.abs(frames - inserted[before]), np.abs(frames - inserted[after]))
+    return (distance <= _FRAME_MATCH) & generated
 
 
 def stored_parameters(record, user_frames):
@@ -146,19 +202,32 @@ def stored_parameters(record, user_frames):
     values = {name: np.zeros(count) for name in PARAMETERS}
     if record is None:
         return Parameters(is_tcb, values)
-    by_position = record.key_count == count
-    for key in record.keys:
-        if by_position:
-            index = key.index if 0 <= key.index < count else None
-        else:
-            distance = np.abs(user_frames - key.frame)
-            index = int(np.argmin(distance)) if distance.min() <= _FRAME_MATCH else None
-        if index is None:
-            continue
-        is_tcb[index] = True
-        for name in PARAMETERS:
-            values[name][index] = getattr(key, name)
+    stored = tcb_data.key_settings(record)
+    if not len(stored.indices) or not count:
+        return Parameters(is_tcb, values)
+    if record.key_count == count:
+        found = (stored.indices >= 0) & (stored.indices < count)
+        index = stored.indices[found]
+    else:
+        index, found = _nearest_frames(user_frames, stored.frames)
+    is_tcb[index] = True
+    for name in PARAMETERS:
+        values[name][index] = stored.values[name][found]
     return Parameters(is_tcb, values)
+
+
+def _nearest_frames(user_frames, stored_frames):
+    """For each stored frame the user key nearest it, and whether that one is within the match precision.
+
+    ``user_frames`` are sorted (an F-curve's keys are), so the nearest is one
+    of the two around each stored frame.
+    """
+    after = np.clip(np.searchsorted(user_frames, stored_frames), 0, len(user_frames) - 1)
+    before = np.maximum(after - 1, 0)
+    nearer_before = np.abs(user_frames[before] - stored_frames) <= np.abs(user_frames[after] - stored_frames)
+    index = np.where(nearer_before, before, after)
+    found = np.abs(user_frames[index] - stored_frames) <= _FRAME_MATCH
+    return index[found], found
 
 
 def _check_parameters(fcurve, frames, is_tcb, settings):
@@ -256,19 +325,13 @@ def apply(fcurve, record, result, rule=None, end=None, tolerance=None):
             record.end = end
         if tolerance:
             record.tolerance = tolerance
-        record.keys.clear()
-        for index in np.flatnonzero(result.is_tcb):
-            key = record.keys.add()
-            key.frame = float(result.user_frames[index])
-            key.index = int(index)
-            for name in PARAMETERS:
-                setattr(key, name, float(result.values[name][index]))
-        record.inserted.clear()
-        for frame in result.inserted_frames:
-            record.inserted.add().frame = float(frame)
+        chosen = np.flatnonzero(result.is_tcb)
+        settings = tcb_data.KeySettings(result.user_frames[chosen], chosen,
+                                        {name: np.asarray(result.values[name])[chosen] for name in PARAMETERS})
+        tcb_data.store(record, settings, result.inserted_frames)
         record.key_count = len(result.user_frames)
         record.max_error = result.max_error
-        record.signature = signature(read_points(fcurve), record)
+        record.signature = signature(read_frames_and_values(fcurve), record)
 
 
 def resolve(action, record, fcurve):
@@ -287,8 +350,11 @@ def resolve_changed(actions):
     for action in actions:
         if not hasattr(action, "animtools_tcb") or action.library is not None:
             continue
+        # A depsgraph update names the action, never which of its F-curves
+        # changed, so every stored curve of it is checked; the signature
+        # costs two foreach_get and a hash of arrays per curve.
         for record, fcurve in tcb_data.pair_records(action):
-            if fcurve is None or signature(read_points(fcurve), record) == record.signature:
+            if fcurve is None or signature(read_frames_and_values(fcurve), record) == record.signature:
                 continue
             try:
                 resolve(action, record, fcurve)

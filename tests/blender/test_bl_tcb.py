@@ -12,7 +12,8 @@ VALUES = np.array([[0.0, 3.0, -1.0, 2.0, 0.5], [1.0, 1.5, 4.0, 0.0, -2.0], [5.0,
 
 @pytest.fixture
 def modules(addon_package):
-    paths = {"compat": "compat", "keyframes": "_keyframes", "tcb_solve": "curves.tcb_solve"}
+    paths = {"compat": "compat", "keyframes": "_keyframes", "tcb_solve": "curves.tcb_solve",
+             "tcb_data": "curves.tcb_data"}
     return {name: importlib.import_module(f"{addon_package}.operators.{path}") for name, path in paths.items()}
 
 
@@ -25,6 +26,15 @@ def animated(modules, make_empty):
         fcurve = modules["compat"].ensure_fcurve(ob, "location", index)
         modules["keyframes"].write_keys(fcurve, FRAMES, VALUES[index], interpolation='BEZIER')
     return ob
+
+
+def stored(modules, record, name, position):
+    """One stored setting of the record's ``position``-th TCB key."""
+    return float(modules["tcb_data"].key_settings(record).values[name][position])
+
+
+def set_stored(modules, record, position, name, value):
+    modules["tcb_data"].set_key_value(record, position, name, value)
 
 
 def curve(modules, ob, index=0):
@@ -64,8 +74,8 @@ def test_unselected_keys_keep_their_handles(core, modules, animated):
         np.testing.assert_array_equal(after["handle_right"][index], before["handle_right"][index])
         assert after["handle_left_type"][index] == before["handle_left_type"][index]
     record = modules["tcb_solve"].record_for(fcurve)
-    assert [key.index for key in record.keys] == [1, 2]
-    assert record.keys[0].tension == pytest.approx(0.5)
+    assert modules["tcb_data"].key_settings(record).indices.tolist() == [1, 2]
+    assert stored(modules, record, "tension", 0) == pytest.approx(0.5)
 
 
 def test_ease_is_within_its_reported_bound_and_reapplying_does_not_pile_up_keys(core, modules, animated):
@@ -73,7 +83,7 @@ def test_ease_is_within_its_reported_bound_and_reapplying_does_not_pile_up_keys(
     fcurve = curve(modules, animated)
     record = modules["tcb_solve"].record_for(fcurve)
     count = len(fcurve.keyframe_points)
-    assert count > len(FRAMES) and len(record.inserted) == count - len(FRAMES)
+    assert count > len(FRAMES) and len(modules["tcb_data"].inserted_frames(record)) == count - len(FRAMES)
     assert {key.type for key in fcurve.keyframe_points if key.co[0] not in FRAMES} == {'GENERATED'}
     eased = core.curves.eased_kochanek_bartels(FRAMES, VALUES[0], ease_to=[0, .5, .5, .5, .5],
                                             ease_from=[.3, .3, .3, .3, 0])
@@ -104,7 +114,7 @@ def test_editing_a_stored_key_updates_the_curve(core, modules, animated):
     record = modules["tcb_solve"].record_for(fcurve)
     # What the panel's slider does: the UI tags the action for the depsgraph
     # (a plain Python assignment does not, hence the explicit tag).
-    record.keys[2].tension = 0.9
+    set_stored(modules, record, 2, "tension", 0.9)
     animated.animation_data.action.update_tag()
     bpy.context.view_layer.update()
     tension = np.array([0, 0, 0.9, 0, 0])
@@ -117,7 +127,7 @@ def test_an_edit_the_core_refuses_is_logged_and_keeps_the_keys(modules, animated
     fcurve = curve(modules, animated)
     record = modules["tcb_solve"].record_for(fcurve)
     before = modules["tcb_solve"].read_points(fcurve)
-    record.keys[2].tension = 5.0  # a script's value outside [-1, 1]: the core refuses it by name
+    set_stored(modules, record, 2, "tension", 5.0)  # a script's value outside [-1, 1]: the core refuses it by name
     animated.animation_data.action.update_tag()
     with caplog.at_level("WARNING", logger=modules["tcb_solve"].__name__):
         bpy.context.view_layer.update()
@@ -135,8 +145,8 @@ def test_settings_persist_in_the_blend_file_and_refresh_reproduces_the_keys(modu
     bpy.ops.wm.open_mainfile(filepath=str(path))
     ob = bpy.data.objects["Mover"]
     record = modules["tcb_solve"].record_for(curve(modules, ob))
-    assert record.keys[1].tension == pytest.approx(-0.4)
-    assert record.keys[1].ease_from == pytest.approx(0.2)
+    assert stored(modules, record, "tension", 1) == pytest.approx(-0.4)
+    assert stored(modules, record, "ease_from", 1) == pytest.approx(0.2)
     assert bpy.ops.animtools.tcb_refresh() == {'FINISHED'}
     after = modules["tcb_solve"].read_points(curve(modules, ob))
     np.testing.assert_allclose(after["co"], before["co"], atol=1e-5)
@@ -204,21 +214,21 @@ def test_refresh_with_an_invalid_stored_value_fails_naming_the_key_and_changes_n
     bpy.ops.animtools.tcb_interpolate(object="Mover", ease_to=0.4)
     action = animated.animation_data.action
     records = [modules["tcb_solve"].record_for(curve(modules, animated, index)) for index in range(3)]
-    records[0].keys[2].tension = 0.5  # valid: would change location[0] if anything were written
-    records[1].keys[1].tension = 5.0  # from a script; soft limits do not stop it
+    set_stored(modules, records[0], 2, "tension", 0.5)  # valid: would change location[0] if anything were written
+    set_stored(modules, records[1], 1, "tension", 5.0)  # from a script; soft limits do not stop it
     before = keys_of(modules, animated)
     with pytest.raises(RuntimeError, match=r"location\[1\]: the key at frame 10: tension must lie in \[-1, 1\], got 5"):
         bpy.ops.animtools.tcb_refresh()
     for old, new in zip(before, keys_of(modules, animated)):
         np.testing.assert_array_equal(old, new)
-    assert records[1].keys[1].tension == 5.0 and len(action.animtools_tcb) == 3
+    assert stored(modules, records[1], "tension", 1) == 5.0 and len(action.animtools_tcb) == 3
 
 
 def test_refresh_reports_and_keeps_a_record_whose_curve_is_gone(core, modules, animated, capfd):
     bpy.ops.animtools.tcb_interpolate(object="Mover", tension=0.3)
     modules["compat"].remove_fcurve(animated, curve(modules, animated, 2))
     record = modules["tcb_solve"].record_for(curve(modules, animated, 0))
-    record.keys[1].tension = -0.5
+    set_stored(modules, record, 1, "tension", -0.5)
     capfd.readouterr()
     assert bpy.ops.animtools.tcb_refresh() == {'FINISHED'}
     report = capfd.readouterr().out
@@ -240,13 +250,14 @@ def test_a_record_whose_slot_is_not_the_curves_still_pairs_with_it(core, modules
         record.slot = stored_slot
     record = modules["tcb_solve"].record_for(curve(modules, animated, 1))
     assert record is not None and record.array_index == 1
-    record.keys[1].tension = 0.6
+    set_stored(modules, record, 1, "tension", 0.6)
     assert bpy.ops.animtools.tcb_refresh() == {'FINISHED'}
     eased = core.curves.eased_kochanek_bartels(FRAMES, VALUES[1], tension=[0, 0.6, 0, 0, 0], ease_from=0.5)
     assert np.abs(blender_samples(curve(modules, animated, 1), SAMPLES) - eased.evaluate(SAMPLES)).max() < 1e-3 + 1e-5
     bpy.ops.animtools.tcb_interpolate(object="Mover", tolerance=1e-3, ease_from=0.5)
     assert [len(curve(modules, animated, index).keyframe_points) for index in range(3)] == counts
-    assert [len(r.keys) for r in animated.animation_data.action.animtools_tcb] == [len(FRAMES)] * 3
+    records = animated.animation_data.action.animtools_tcb
+    assert [len(modules["tcb_data"].key_settings(r).indices) for r in records] == [len(FRAMES)] * 3
     # Solving stores the slot the curve is in now; without slots the stored one stays.
     identifier = modules["compat"].slot_identifier(animated) or stored_slot
     assert [r.slot for r in animated.animation_data.action.animtools_tcb] == [identifier] * 3
@@ -280,12 +291,12 @@ def test_two_slots_of_one_action_keep_their_own_records(modules, animated, make_
     action = animated.animation_data.action
     assert len(action.animtools_tcb) == 6
     record_for = modules["tcb_solve"].record_for
-    assert record_for(curve(modules, animated)).keys[1].tension == pytest.approx(0.3)
-    assert record_for(curve(modules, other)).keys[1].tension == pytest.approx(-0.3)
+    assert stored(modules, record_for(curve(modules, animated)), "tension", 1) == pytest.approx(0.3)
+    assert stored(modules, record_for(curve(modules, other)), "tension", 1) == pytest.approx(-0.3)
     # Renaming a slot changes its identifier; its records still find its curves.
     animated.animation_data.action_slot.name_display = "Renamed"
-    assert record_for(curve(modules, animated)).keys[1].tension == pytest.approx(0.3)
-    assert record_for(curve(modules, other)).keys[1].tension == pytest.approx(-0.3)
+    assert stored(modules, record_for(curve(modules, animated)), "tension", 1) == pytest.approx(0.3)
+    assert stored(modules, record_for(curve(modules, other)), "tension", 1) == pytest.approx(-0.3)
     assert bpy.ops.animtools.tcb_refresh() == {'FINISHED'}
     assert {r.slot for r in action.animtools_tcb} == {compat.slot_identifier(animated), compat.slot_identifier(other)}
 
@@ -295,3 +306,46 @@ def test_a_driver_curve_has_no_record(modules, animated):
     bpy.ops.animtools.tcb_interpolate(object="Mover")
     driver = animated.driver_add("scale", 0)
     assert modules["tcb_solve"].record_for(driver) is None
+
+
+def test_a_file_with_the_old_per_key_collections_keeps_every_setting(modules, animated, tmp_path):
+    # Before the per-key arrays, a record kept one collection item per key.
+    tcb_data, tcb_solve = modules["tcb_data"], modules["tcb_solve"]
+    bpy.ops.animtools.tcb_interpolate(object="Mover", tension=-0.4, ease_from=0.2, tolerance=1e-3)
+    fcurve = curve(modules, animated)
+    record = tcb_solve.record_for(fcurve)
+    settings, inserted = tcb_data.key_settings(record), tcb_data.inserted_frames(record)
+    assert len(inserted)
+    for position, index in enumerate(settings.indices):
+        key = record.keys.add()
+        key.frame, key.index = settings.frames[position], int(index)
+        for name in tcb_data.PARAMETERS:
+            setattr(key, name, settings.values[name][position])
+    for frame in inserted:
+        record.inserted.add().frame = frame
+    for name in ("key_frame", "key_index", "inserted_frame", *map(tcb_data.array_name, tcb_data.PARAMETERS)):
+        del record[name]
+    assert not tcb_data.has_arrays(record)
+    record.signature = tcb_solve.legacy_signature(tcb_solve.read_frames_and_values(fcurve), record)
+    path = tmp_path / "per-key.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    fcurve = curve(modules, bpy.data.objects["Mover"])
+    record = tcb_solve.record_for(fcurve)
+    assert tcb_data.has_arrays(record) and not len(record.keys) and not len(record.inserted)
+    loaded = tcb_data.key_settings(record)
+    np.testing.assert_array_equal(loaded.indices, settings.indices)
+    for name in tcb_data.PARAMETERS:
+        np.testing.assert_allclose(loaded.values[name], settings.values[name], atol=1e-7)
+    np.testing.assert_allclose(tcb_data.inserted_frames(record), inserted, atol=1e-4)
+    # Unedited since its last solve, so the handler has nothing to solve again.
+    assert record.signature == tcb_solve.signature(tcb_solve.read_frames_and_values(fcurve), record)
+
+
+def test_the_panel_key_is_the_selected_tcb_key(modules, animated):
+    bpy.ops.animtools.tcb_interpolate(object="Mover")
+    fcurve = curve(modules, animated)
+    for key, chosen in zip(fcurve.keyframe_points, (False, False, False, True, False)):
+        key.select_control_point = chosen
+    key = modules["tcb_solve"].active_key(fcurve, modules["tcb_solve"].record_for(fcurve), 1)
+    assert (key.position, key.frame, key.index) == (3, FRAMES[3], 3)

@@ -30,7 +30,8 @@ THIS_SERIES = f"{bpy.app.version[0]}.{bpy.app.version[1]}"
 
 def _modules():
     package = blender_session.enable_extension(prefer_checkout=True)
-    paths = {"compat": "compat", "keyframes": "_keyframes", "tcb_solve": "curves.tcb_solve"}
+    paths = {"compat": "compat", "keyframes": "_keyframes", "tcb_solve": "curves.tcb_solve",
+             "tcb_data": "curves.tcb_data"}
     modules = {name: importlib.import_module(f"{package}.operators.{path}") for name, path in paths.items()}
     modules["core"] = importlib.import_module(f"{package}.animtools")
     return modules
@@ -58,7 +59,7 @@ def _eased_error(modules, fcurve, values, tension=0.0):
 def check(path):
     """Open ``path`` and measure what the audit found broken; returns plain figures."""
     modules = _modules()
-    compat, tcb_solve = modules["compat"], modules["tcb_solve"]
+    compat, tcb_solve, tcb_data = modules["compat"], modules["tcb_solve"], modules["tcb_data"]
     bpy.ops.wm.open_mainfile(filepath=str(path))
     ob = bpy.data.objects["Mover"]
     action = ob.animation_data.action
@@ -75,15 +76,15 @@ def check(path):
     # tcb_refresh can apply it): every curve must follow.
     for record in records:
         if record is not None:
-            record.keys[1].tension = 0.5
+            tcb_data.set_key_value(record, 1, "tension", 0.5)
     figures["refresh"] = sorted(bpy.ops.animtools.tcb_refresh())
     figures["refresh_error"] = [_eased_error(modules, fcurve, values, [0, 0.5, 0, 0])
                                 for fcurve, values in zip(curves, VALUES)]
 
     bpy.ops.animtools.tcb_interpolate(object="Mover", tolerance=TOLERANCE, **EASE)
     figures["keys_after_interpolate"] = [len(fcurve.keyframe_points) for fcurve in curves]
-    figures["user_keys"] = [len(record.keys) if (record := tcb_solve.record_for(fcurve)) else None
-                            for fcurve in curves]
+    figures["user_keys"] = [len(tcb_data.key_settings(record).indices) if (record := tcb_solve.record_for(fcurve))
+                            else None for fcurve in curves]
 
     # Edit a user key's value; the depsgraph handler must solve the curve again.
     key = next(key for key in curves[0].keyframe_points if key.co[0] == FRAMES[2])
