@@ -1,6 +1,11 @@
 """scripts/bake.py, run the way a render farm runs it: in a separate Blender."""
 
+import contextlib
+import importlib
+import io
+import json
 import math
+import os
 import subprocess
 from pathlib import Path
 
@@ -198,3 +203,111 @@ def test_any_noise_spec_bakes_or_exits_with_one_line_and_saves_nothing(tmp_path,
 
     check()
     bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
+
+
+# ---- the extension's batch commands, which bake.py wraps ----
+
+def test_every_command_has_its_own_help(tmp_path):
+    result = bake("--help")
+    assert result.returncode == 0
+    result = bake("noise", "--help")   # the command's own options, through the wrapper
+    assert result.returncode == 0 and "--chunk" in result.stdout and "--objects" in result.stdout
+    batch = importlib.import_module(f"{blender_session.enabled_package()}.batch")
+    for command in batch.COMMANDS:
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            assert batch.main([command, "--help"]) == 0
+        assert f"animtools {command}" in out.getvalue() and "--spec" in out.getvalue(), command
+
+
+def test_saving_over_the_scene_leaves_no_backup_or_temporary_file(scene_file):
+    # Blender keeps a file it saves over as <name>.blend1; the atomic save must not leave one behind.
+    result = bake("slerp", scene_file, "--object", "Head", "--target", "Goal", "--end", "5")
+    assert result.returncode == 0, result.stderr
+    assert sorted(path.name for path in scene_file.parent.iterdir()) == ["shot.blend"]
+    assert oct(scene_file.stat().st_mode & 0o777) == oct(0o666 & ~_umask())
+
+
+def _umask():
+    current = os.umask(0o022)
+    os.umask(current)
+    return current
+
+
+def test_a_spec_gives_the_settings_a_keyframe_farm_job_passes(scene_file, tmp_path):
+    spec = tmp_path / "slerp.json"
+    spec.write_text(json.dumps({"object": "Head", "target": "Goal", "frame_start": 1, "frame_end": 11}))
+    result = bake("slerp", scene_file, "--spec", spec, "--output", tmp_path / "{scene}_baked.blend")
+    assert result.returncode == 0, result.stderr
+    bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "shot_baked.blend"))
+    bpy.context.scene.frame_set(6)
+    assert bpy.data.objects["Head"].rotation_quaternion.angle == pytest.approx(math.radians(45), abs=1e-5)
+    spec.write_text(json.dumps({"object": "Head", "target": "Goal", "frame_ending": 11}))
+    result = bake("slerp", scene_file, "--spec", spec)
+    assert result.returncode == 2 and "unknown slerp setting(s) ['frame_ending']" in result.stderr
+
+
+def _fcurve_values(ob, data_path, frames):
+    action = ob.animation_data.action
+    curves = [curve for curve in _action_fcurves(action) if curve.data_path == data_path]
+    return np.array([[curve.evaluate(frame) for curve in sorted(curves, key=lambda c: c.array_index)]
+                     for frame in frames])
+
+
+def _action_fcurves(action):
+    if hasattr(action, "layers") and action.layers:
+        return [curve for layer in action.layers for strip in layer.strips
+                for bag in strip.channelbags for curve in bag.fcurves]
+    return list(action.fcurves)
+
+
+@pytest.mark.parametrize("command, options, operator, properties, data_path", [
+    ("dynamics", ("--objects", "Head", "--frames", "1-20", "--stiffness", "4", "--method", "rk4"),
+     "bake_dynamics", dict(objects="Head", use_scene_range=False, frame_start=1, frame_end=20, stiffness=4.0,
+                           method='RK4'), "location"),
+    ("noise-transform", ("--objects", "Head", "--frames", "1-20", "--location", "0.5", "--seed", "3"),
+     "bake_noise_transform", dict(objects="Head", frame_start=1, frame_end=20, location=0.5, seed=3), "location"),
+])
+def test_keyframe_commands_key_what_their_operator_keys(scene_file, tmp_path, command, options, operator,
+                                                        properties, data_path):
+    bpy.data.objects["Head"].location = (0.0, 0.0, 3.0)
+    bpy.ops.wm.save_as_mainfile(filepath=str(scene_file))
+    result = bake(command, scene_file, *options, "--output", tmp_path / "baked.blend")
+    assert result.returncode == 0, result.stderr
+    frames = np.arange(1, 21, dtype=float)
+    bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "baked.blend"))
+    baked = _fcurve_values(bpy.data.objects["Head"], data_path, frames)
+    bpy.ops.wm.open_mainfile(filepath=str(scene_file))
+    assert getattr(bpy.ops.animtools, operator)(**properties) == {'FINISHED'}
+    expected = _fcurve_values(bpy.data.objects["Head"], data_path, frames)
+    assert np.ptp(expected, axis=0).max() > 0.01, "the bake moves the object"
+    np.testing.assert_array_equal(baked, expected)
+
+
+def test_the_command_line_command_is_registered_while_the_extension_is_enabled(addon_package):
+    import addon_utils
+
+    batch = importlib.import_module(f"{addon_package}.batch")
+    assert batch.cli_commands_supported() and batch._handle is not None
+    addon_utils.disable(addon_package, default_set=True)
+    try:
+        assert batch._handle is None
+    finally:
+        addon_utils.enable(addon_package, default_set=True, persistent=True)
+    batch = importlib.import_module(f"{addon_package}.batch")
+    assert batch._handle is not None
+
+
+@pytest.mark.skipif(not bpy.app.binary_path, reason="`blender -c` needs a Blender executable, not the bpy module")
+def test_blender_runs_the_registered_command(tmp_path, scene_file):
+    import _farm
+
+    blender = _farm.stand_in_blender(tmp_path / "bin")
+    result = subprocess.run([str(blender), "-c", "animtools", "--help"], capture_output=True, text=True)
+    assert result.returncode == 0 and "colliders" in result.stdout, result.stderr
+    result = subprocess.run([str(blender), "-c", "animtools", "slerp", str(scene_file), "--object", "Head",
+                             "--target", "Goal", "--end", "5"], capture_output=True, text=True)
+    assert result.returncode == 0 and "saved" in result.stdout, result.stderr
+    result = subprocess.run([str(blender), "-c", "animtools", "slerp", str(scene_file), "--object", "Nobody",
+                             "--target", "Goal", "--end", "5"], capture_output=True, text=True)
+    assert result.returncode == 1 and "no object named 'Nobody'" in result.stderr

@@ -138,7 +138,7 @@ def test_describe_keeps_strings_and_shortens_everything_else():
 
 # Modules another task owns are listed with their known `!r`-of-number lines;
 # anything new there, or anywhere else, fails.
-SCANNED = ["animtools", "operators", "panels", "scripts/bake.py", "scripts/demo.py", "scripts/bench.py"]
+SCANNED = ["animtools", "operators", "panels", "batch", "scripts/bake.py", "scripts/demo.py", "scripts/bench.py"]
 #: Expressions whose value is always a string (a name, a path, a mode's text).
 _STRING_NAMES = re.compile(
     r"(^|\.)(name|name_full|filepath|path|template|text|label|what|kind|mode|object_name|target_name|group_name|"

@@ -111,3 +111,91 @@ def test_writer_refuses_samples_it_would_store_wrongly(sample):
     with pytest.raises(InvalidInputError):
         writer.write(sample)
     assert writer.samples == 0
+
+
+# ---- merge_pc2: part files of a bake split into frame chunks ----
+
+from animtools.io import PC2Header, merge_pc2, read_pc2_header  # noqa: E402
+
+
+def write_part(path, start, samples, points=3, rate=1.0, seed=0):
+    """A part holding frames start, start + rate, ...; sample k of the whole run is a function of its frame."""
+    with open(path, "wb") as handle, PC2Writer(handle, points, start_frame=start, sample_rate=rate) as writer:
+        for index in range(samples):
+            frame = start + index * rate
+            writer.write(np.random.default_rng([seed, int(frame * 1000) + 10**6]).normal(size=(points, 3)))
+    return path
+
+
+@settings(max_examples=40, deadline=None)
+@given(first=st.integers(-50, 50), total=st.integers(1, 30), cuts=st.sets(st.integers(1, 29), max_size=6),
+       order=st.randoms(use_true_random=False))
+def test_merged_parts_are_byte_identical_to_one_writer_of_all_frames(tmp_path_factory, first, total, cuts, order):
+    folder = tmp_path_factory.mktemp("parts")
+    whole = write_part(folder / "whole.pc2", first, total)
+    bounds = [0] + sorted(cut for cut in cuts if cut < total) + [total]
+    parts = [write_part(folder / f"part{index}.pc2", first + start, end - start)
+             for index, (start, end) in enumerate(zip(bounds, bounds[1:]))]
+    order.shuffle(parts)
+    merged = io.BytesIO()
+    header = merge_pc2(parts, merged, frame_start=first, frame_end=first + total - 1, point_count=3)
+    assert merged.getvalue() == whole.read_bytes()
+    assert header == PC2Header(3, float(first), 1.0, total) == read_pc2_header(whole)
+
+
+def test_fractional_sample_rates_merge_on_their_grid(tmp_path):
+    whole = write_part(tmp_path / "whole.pc2", 1.0, 8, rate=0.25)
+    parts = [write_part(tmp_path / "a.pc2", 1.0, 3, rate=0.25), write_part(tmp_path / "b.pc2", 1.75, 5, rate=0.25)]
+    merged = io.BytesIO()
+    merge_pc2(parts, merged, frame_start=1.0, frame_end=2.75)
+    assert merged.getvalue() == whole.read_bytes()
+
+
+@pytest.mark.parametrize("layout, expected, culprit", [
+    # (start, samples[, points, rate]) of each part; the message and the part it names
+    ([(1, 5), (7, 4)], "frames 6-6 are missing between", "b.pc2"),
+    ([(1, 5), (5, 6)], "overlaps", "b.pc2"),
+    ([(1, 5), (1, 5)], "overlaps", ".pc2"),
+    ([(1, 5), (6, 5, 4)], "4 points per sample", "b.pc2"),
+    ([(1, 5), (6, 5, 3, 2.0)], "sample rate 2 frames", "b.pc2"),
+    ([(1, 5), (6, 0)], "holds no samples", "b.pc2"),
+    ([(2, 5), (7, 4)], "not at the first frame 1", "a.pc2"),
+    ([(1, 5), (6, 4)], "ends at frame 9, before the last frame 10", "b.pc2"),
+    ([(1, 5), (6, 6)], "ends at frame 11, beyond the last frame 10", "b.pc2"),
+])
+def test_merge_refuses_missing_overlapping_or_mismatched_parts_naming_the_part(tmp_path, layout, expected, culprit):
+    parts = []
+    for name, entry in zip("ab", layout):
+        start, samples, points, rate = (*entry, 3, 1.0)[:4] if len(entry) == 2 else (*entry, 1.0)[:4]
+        parts.append(write_part(tmp_path / f"{name}.pc2", start, samples, points=points, rate=rate))
+    merged = io.BytesIO()
+    with pytest.raises(InvalidInputError, match=expected) as error:
+        merge_pc2(parts, merged, frame_start=1, frame_end=10)
+    assert culprit in str(error.value)
+    assert merged.getvalue() == b"", "nothing is written before every part is checked"
+
+
+def test_merge_refuses_a_part_with_the_wrong_vertex_count_or_a_damaged_part(tmp_path):
+    good = write_part(tmp_path / "a.pc2", 1, 5)
+    with pytest.raises(InvalidInputError, match=r"a\.pc2: 3 points per sample, expected 42"):
+        merge_pc2([good], io.BytesIO(), point_count=42)
+    damaged = tmp_path / "b.pc2"
+    damaged.write_bytes(write_part(tmp_path / "c.pc2", 6, 5).read_bytes()[:-1])
+    with pytest.raises(InvalidInputError, match=r"b\.pc2: holds .* header promises"):
+        merge_pc2([good, damaged], io.BytesIO())
+    with pytest.raises(InvalidInputError, match="no part files"):
+        merge_pc2([], io.BytesIO())
+
+
+def test_merge_copies_in_blocks_instead_of_loading_the_cache(tmp_path):
+    points = 100_000  # 1.2 MB per sample, 24 MB in all
+    parts = [write_part(tmp_path / f"{index}.pc2", 1 + 10 * index, 10, points=points) for index in range(2)]
+    with open(tmp_path / "merged.pc2", "wb") as handle:
+        tracemalloc.start()
+        try:
+            merge_pc2(parts, handle)
+            _, peak = tracemalloc.get_traced_memory()
+        finally:
+            tracemalloc.stop()
+    assert (tmp_path / "merged.pc2").stat().st_size == 32 + 20 * points * 12
+    assert peak < 4 << 20

@@ -1,0 +1,9 @@
+parameterValues:
+  - name: deadline:targetTaskRunStatus
+    value: READY
+  - name: deadline:maxFailedTasksCount
+    value: 20
+  - name: deadline:maxRetriesPerTask
+    value: 3
+  - name: deadline:priority
+    value: 50
