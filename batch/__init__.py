@@ -15,8 +15,6 @@ Index
     2 bad arguments, spec, input or output, 130 interrupted).
 ``COMMANDS``
     The sub-command names.
-``cli_commands_supported()``
-    Whether this Blender can register command-line commands.
 """
 
 import bpy
@@ -30,15 +28,6 @@ main = _cli.main
 _handle = None
 
 
-def cli_commands_supported():
-    """Whether this Blender has ``bpy.utils.register_cli_command`` (added in 4.2).
-
-    A version probe; it belongs in ``operators/compat.py`` (the one module
-    that knows Blender versions apart) and is here until it moves there.
-    """
-    return hasattr(bpy.utils, "register_cli_command")
-
-
 def _command_line(argv):
     # Blender passes the arguments after "-c animtools" and exits with what this returns.
     return _cli.main(list(argv), prog=f"blender -c {COMMAND_ID}")
@@ -46,7 +35,8 @@ def _command_line(argv):
 
 def register():
     global _handle
-    if _handle is None and cli_commands_supported():
+    # Every supported Blender (4.2+) has register_cli_command.
+    if _handle is None:
         _handle = bpy.utils.register_cli_command(COMMAND_ID, _command_line)
 
 

@@ -288,7 +288,7 @@ def test_the_command_line_command_is_registered_while_the_extension_is_enabled(a
     import addon_utils
 
     batch = importlib.import_module(f"{addon_package}.batch")
-    assert batch.cli_commands_supported() and batch._handle is not None
+    assert batch._handle is not None
     addon_utils.disable(addon_package, default_set=True)
     try:
         assert batch._handle is None
