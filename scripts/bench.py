@@ -10,6 +10,13 @@ ANCHOR_SECONDS), and prints the best time of each, their ratio (anchor time /
 our time: above 1 means we are faster) and the largest difference between the results,
 so a fast wrong answer cannot pass unnoticed.  ``--scale`` shrinks or grows
 every problem size.  Timings are never asserted in tests; they live here.
+
+    python scripts/bench.py --scaling [PNG]
+
+times the headline case of each capability (HEADLINES) at sizes over three
+decades, prints the exponent of a power law fitted to each curve (time ~
+size^k) and draws them all, ours beside the anchor, in one log-log plot
+(default docs/scaling.png; needs matplotlib, pinned in the 5.0 environment).
 """
 
 import argparse
@@ -17,11 +24,14 @@ import functools
 import json
 import sys
 import time
+import typing
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+CHECKOUT = Path(__file__).resolve().parent.parent
+DEFAULT_SCALING_PLOT = CHECKOUT / "docs" / "scaling.png"
+sys.path.insert(0, str(CHECKOUT))
 
 from animtools import curves, maths  # noqa: E402
 
@@ -403,12 +413,61 @@ def bench_blender_evaluation(scale):
         bpy.context.view_layer.objects.active = ob
         bpy.ops.animtools.tcb_interpolate(object=ob.name, tension=0.0)
         record = ob.animation_data.action.animtools_tcb[0]
-        for key, t, c, b in zip(record.keys, *parameters):
-            key.tension, key.continuity, key.bias = t, c, b
+        tcb_data = extension_module("operators.curves.tcb_data")
+        settings = tcb_data.key_settings(record)
+        for name, per_key in zip(("tension", "continuity", "bias"), parameters):
+            settings.values[name][:] = per_key[settings.indices]
+        tcb_data.store(record, settings, tcb_data.inserted_frames(record))
         bpy.ops.animtools.tcb_refresh()
         return np.array([fcurve.evaluate(x) for x in samples])
 
     return ours, (lambda: exact.evaluate(samples)), largest_difference
+
+
+def tcb_fcurve(name, count, seed):
+    times, values, _ = tcb_keys(count, seed)
+    ob, fcurve = fresh_fcurve(name)
+    extension_module("operators._keyframes").write_keys(fcurve, times, values, interpolation='BEZIER')
+    return ob, fcurve
+
+
+@case("tcb_interpolate on 100k keys", "target 0.5 s")
+def bench_tcb_interpolate_target(scale):
+    if extension_module("operators.curves.tcb_solve") is None:
+        return None
+    import bpy
+
+    count = int(100_000 * scale)
+
+    def ours():
+        ob, fcurve = tcb_fcurve("TCB bulk", count, 10)
+        bpy.ops.animtools.tcb_interpolate(object=ob.name, tension=0.3, continuity=-0.2, bias=0.1)
+        return np.array([len(fcurve.keyframe_points)])
+
+    return ours, 0.5, None
+
+
+@case("re-solve after moving one key of 1000 (handler)", "target 0.016 s (one frame at 60 Hz)")
+def bench_tcb_live_edit(scale):
+    if extension_module("operators.curves.tcb_solve") is None:
+        return None
+    import bpy
+
+    count = int(1_000 * scale)
+    ob, fcurve = tcb_fcurve("TCB live", count, 11)
+    bpy.ops.animtools.tcb_interpolate(object=ob.name, tension=0.3, continuity=-0.2, bias=0.1)
+    bpy.context.view_layer.update()
+    middle = count // 2
+
+    def ours():
+        key = fcurve.keyframe_points[middle]  # a solve rewrites the keys: look the key up again
+        x, y = key.co
+        key.co = (x, y + 0.25)
+        bpy.context.view_layer.update()  # depsgraph_update_post notices the edit and solves the curve again
+        key = fcurve.keyframe_points[middle]
+        return np.array([fcurve.evaluate(key.co[0]) - key.co[1]])  # ~0 once solved
+
+    return ours, 0.016, None
 
 
 @functools.lru_cache(maxsize=None)
@@ -557,6 +616,144 @@ def bench_noise_bake_operator(scale):
     return ours, theirs, compare
 
 
+def book_listing(field):
+    """The book's noise listing in C built with gcc -O2 (tests/_noise_book_oracle.py), or None without gcc."""
+    tests = str(CHECKOUT / "tests")
+    if tests not in sys.path:
+        sys.path.insert(0, tests)
+    import _noise_book_oracle
+
+    if _noise_book_oracle.missing_reason() is not None:
+        return None
+    return _noise_book_oracle.load(field)
+
+
+def turbulence_against_book(scale, threads):
+    """Our float64 turbulence (6 octaves, f = 1 .. 32) beside the book's C on the same points.
+
+    ``threads`` None keeps the core's own thread count; the C runs on one.
+    """
+    from animtools import noise
+    from animtools.noise import _noise
+
+    field = noise.NoiseField()
+    book = book_listing(field)
+    if book is None:
+        return None
+    points = noise_points(int(100_000 * scale))
+    used = _noise._THREADS if threads is None else threads
+
+    def ours():
+        saved, _noise._THREADS = _noise._THREADS, used
+        try:
+            return field.turbulence(points, 1, 64)
+        finally:
+            _noise._THREADS = saved
+
+    def compare(a, b):
+        difference = largest_difference(a, b)
+        verdict = "within" if difference <= 1e-12 else "OUTSIDE"
+        return f"{difference:.1e} ({verdict} 1e-12; ours on {used} thread{'s' if used > 1 else ''})"
+
+    return ours, (lambda: book.turbulence(points, 1, 64)), compare
+
+
+@case("turbulence vs the book's C (gcc -O2, 1 thread)", "B.6.2 listing in C, gcc -O2, one thread (max |diff|)")
+def bench_turbulence_book(scale):
+    return turbulence_against_book(scale, None)
+
+
+@case("turbulence on 1 thread vs the book's C", "B.6.2 listing in C, gcc -O2, one thread (max |diff|)")
+def bench_turbulence_book_one_thread(scale):
+    return turbulence_against_book(scale, 1)
+
+
+def grid_side(scale):
+    """Subdivisions of the benchmark grid: 316 (317 x 317 = 100489 vertices) at scale 1."""
+    return max(int(316 * scale ** 0.5), 4)
+
+
+def displaced_grid(scale):
+    """A fresh scene with a grid (100k vertices at scale 1) displaced by Blender's own route.
+
+    A Displace modifier along the normals with a Clouds texture of depth 5
+    (six octaves), its texture coordinates taken from an empty that moves
+    over the 250 frames, so that every frame is new to the depsgraph.
+    Returns the grid and its rest positions and normals, before the
+    modifier.
+    """
+    import bpy
+
+    bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
+    side = grid_side(scale)
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=side, y_subdivisions=side, size=4.0)
+    grid = bpy.context.active_object
+    rest = np.empty(3 * len(grid.data.vertices))
+    normals = np.empty_like(rest)
+    grid.data.vertices.foreach_get("co", rest)
+    grid.data.vertices.foreach_get("normal", normals)
+    clouds = bpy.data.textures.new("Bench clouds", 'CLOUDS')
+    clouds.noise_depth = 5
+    displace = grid.modifiers.new("Bench displace", 'DISPLACE')
+    displace.texture, displace.strength, displace.direction = clouds, 0.1, 'NORMAL'
+    drift = bpy.data.objects.new("Bench drift", None)
+    bpy.context.scene.collection.objects.link(drift)
+    displace.texture_coords, displace.texture_coords_object = 'OBJECT', drift
+    for frame, height in ((1, 0.0), (250, 5.0)):
+        drift.location = (0.0, 0.0, height)
+        drift.keyframe_insert("location", frame=frame)
+    return grid, rest.reshape(-1, 3), normals.reshape(-1, 3)
+
+
+@case("noise bake per frame vs Displace + Clouds", "Displace modifier, Clouds depth 5, depsgraph + foreach_get")
+def bench_noise_bake_displace(scale):
+    """250 frames of 6-octave noise along the normals of a 100k-vertex grid, both ways.
+
+    Ours: the core's looping 4-D fractal noise, positions rest + offset per
+    frame.  Blender's: :func:`displaced_grid`, evaluated per frame through
+    the depsgraph and read with foreach_get.  Both keep only frame 100 and
+    the largest offset, so neither pays for holding 250 frames.
+    """
+    if mathutils_or_none() is None:
+        return None
+    import bpy
+
+    from animtools import noise
+
+    grid, rest, normals = displaced_grid(scale)
+    frames = np.arange(1.0, 251.0)
+    settings = noise.NoiseSettings(amplitude=0.1, octaves=6, mode="fractal", speed=0.02, loop_period=250.0,
+                                   frame_start=1.0)
+
+    def ours():
+        positions = rest.astype(np.float32)
+        largest, kept = 0.0, None
+        for frame, offsets in noise.displacements(settings, rest, frames, "normal", normals):
+            moved = positions + offsets
+            largest = max(largest, float(np.max(np.abs(offsets))))
+            if frame == 100.0:
+                kept = moved
+        return largest, kept
+
+    def theirs():
+        scene = bpy.context.scene
+        moved = np.empty(rest.size, dtype=np.float32)
+        largest, kept = 0.0, None
+        for frame in frames:
+            scene.frame_set(int(frame))
+            evaluated = grid.evaluated_get(bpy.context.evaluated_depsgraph_get())
+            evaluated.data.vertices.foreach_get("co", moved)
+            largest = max(largest, float(np.max(np.abs(moved.reshape(-1, 3) - rest))))
+            if frame == 100.0:
+                kept = moved.reshape(-1, 3).copy()
+        return largest, kept
+
+    def compare(a, b):
+        return f"{len(rest)} verts x 250 frames; largest offset ours {a[0]:.3f}, Blender {b[0]:.3f}"
+
+    return ours, theirs, compare
+
+
 class Measured:
     """An anchor timed elsewhere (another process): its seconds and its result."""
 
@@ -670,16 +867,147 @@ def best_time(function, repeat):
     return best, result
 
 
+def time_against_anchor(ours, theirs, repeat):
+    """(our seconds, anchor seconds, our result, anchor result): best of ``repeat``, the two alternating.
+
+    Alternating means a machine whose speed drifts (shared hosts do) slows
+    both sides alike.  A slow anchor (a Python loop, Blender's IK) stops
+    repeating once it has had ANCHOR_SECONDS; a :class:`Measured` anchor
+    was timed elsewhere.
+    """
+    if isinstance(theirs, Measured):
+        our_time, our_result = best_time(ours, repeat)
+        return our_time, theirs.seconds, our_result, theirs.result
+    our_time = their_time = float("inf")
+    spent = 0.0
+    for _ in range(repeat):
+        seconds, our_result = best_time(ours, 1)
+        our_time = min(our_time, seconds)
+        if spent < ANCHOR_SECONDS:
+            seconds, their_result = best_time(theirs, 1)
+            their_time = min(their_time, seconds)
+            spent += seconds
+    return our_time, their_time, our_result, their_result
+
+
+class Headline(typing.NamedTuple):
+    """A capability's headline case for --scaling, and how big its problem is at a scale."""
+
+    case: str
+    anchor: str
+    unit: str
+    size: typing.Callable[[float], int]
+    scales: tuple
+
+
+def per_scale(count):
+    return lambda scale: int(count * scale)
+
+
+THREE_DECADES = tuple(float(s) for s in np.geomspace(1e-3, 1.0, 7))
+
+HEADLINES = {
+    "4x4 inverse": Headline("inverse of 4x4 matrices", "numpy.linalg.inv", "matrices",
+                            per_scale(1_000_000), THREE_DECADES),
+    "quaternion rotation": Headline("rotate vectors by quaternions", "scipy Rotation", "vectors",
+                                    per_scale(1_000_000), THREE_DECADES),
+    "TCB curve": Headline("TCB curve, 1000 keys, 1M samples", "splines 0.3.3", "samples",
+                          per_scale(1_000_000), THREE_DECADES),
+    "convex hull": Headline("convex hull, 1e6 points in a cube", "scipy Qhull", "points",
+                            per_scale(1_000_000), THREE_DECADES),
+    "bounding sphere": Headline("exact bounding sphere, 1e6 points", "Miniball", "points",
+                                per_scale(1_000_000), THREE_DECADES),
+    "turbulence (float64)": Headline("turbulence vs the book's C (gcc -O2, 1 thread)", "book's C, gcc -O2",
+                                     "points x 6 octaves", per_scale(100_000),
+                                     tuple(10 * s for s in THREE_DECADES)),
+    "noise bake, 250 frames": Headline("noise bake per frame vs Displace + Clouds", "Displace + Clouds",
+                                       "vertices", lambda scale: (grid_side(scale) + 1) ** 2, THREE_DECADES),
+    "forward kinematics": Headline("forward kinematics, 10k Puma 560 poses", "Robotics Toolbox", "poses",
+                                   per_scale(10_000), THREE_DECADES),
+}
+
+
+def fitted_exponent(sizes, seconds):
+    """k of seconds ~ size^k, least squares in log-log."""
+    return float(np.polyfit(np.log(sizes), np.log(seconds), 1)[0])
+
+
+def scaling_curves(repeat):
+    """{capability: (sizes, our seconds, anchor seconds, exponents)} of the headline cases, printed as they come."""
+    curves = {}
+    print(f"{'capability':24} {'sizes':>17}  {'ours k':>6} {'(top)':>6}  {'anchor k':>8} {'(top)':>6}  anchor")
+    for capability, headline in HEADLINES.items():
+        rows = []
+        for scale in headline.scales:
+            prepared = CASES[headline.case][1](scale)
+            if prepared is None:
+                break
+            ours, theirs, _ = prepared
+            our_time, their_time, _, _ = time_against_anchor(ours, theirs, repeat)
+            rows.append((headline.size(scale), our_time, their_time))
+        if not rows:
+            print(f"{capability:24} skipped: {headline.anchor} is not available here")
+            continue
+        sizes, ours, theirs = (np.array(column, dtype=float) for column in zip(*rows))
+        top = sizes >= sizes.max() / 100.0
+        exponents = [fitted_exponent(sizes, ours), fitted_exponent(sizes[top], ours[top]),
+                     fitted_exponent(sizes, theirs), fitted_exponent(sizes[top], theirs[top])]
+        curves[capability] = (sizes, ours, theirs, exponents)
+        span = f"{sizes.min():.0e}..{sizes.max():.0e}"
+        print(f"{capability:24} {span:>17}  {exponents[0]:6.2f} {exponents[1]:6.2f}  {exponents[2]:8.2f} "
+              f"{exponents[3]:6.2f}  {headline.anchor}", flush=True)
+    print("k: exponent of time ~ size^k fitted over all sizes; (top): over the largest two decades")
+    return curves
+
+
+def plot_scaling(curves, png):
+    """One log-log panel per capability, ours beside the anchor, into ``png``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    columns = 4
+    rows = -(-len(curves) // columns)
+    figure, axes = plt.subplots(rows, columns, figsize=(3.2 * columns, 2.7 * rows), squeeze=False)
+    for axis, (capability, (sizes, ours, theirs, exponents)) in zip(axes.flat, curves.items()):
+        headline = HEADLINES[capability]
+        axis.loglog(sizes, ours, "o-", color="tab:blue", label=f"ours  k={exponents[1]:.2f}")
+        axis.loglog(sizes, theirs, "s--", color="tab:orange", label=f"{headline.anchor}  k={exponents[3]:.2f}")
+        axis.set_title(capability, fontsize=9)
+        axis.set_xlabel(headline.unit, fontsize=8)
+        axis.tick_params(labelsize=7)
+        axis.legend(fontsize=7, loc="upper left")
+        axis.grid(True, which="major", alpha=0.3)
+    for axis in axes[:, 0]:
+        axis.set_ylabel("seconds (best)", fontsize=8)
+    for axis in list(axes.flat)[len(curves):]:
+        axis.set_visible(False)
+    figure.suptitle("Cost against problem size, log-log (k fitted over the largest two decades)", fontsize=10)
+    figure.tight_layout()
+    png.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(png, dpi=72)
+    print(f"wrote {png}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("cases", nargs="*", help=f"cases to run (default: all): {', '.join(CASES)}")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--scale", type=float, default=1.0)
     parser.add_argument("--json", type=Path, help="also write the figures to this file (scripts/bench --series)")
+    parser.add_argument("--scaling", type=Path, nargs="?", const=DEFAULT_SCALING_PLOT, metavar="PNG",
+                        help=f"time the headline cases over three decades of size and plot them"
+                             f" (default {DEFAULT_SCALING_PLOT.relative_to(CHECKOUT)})")
     options = parser.parse_args()
     unknown = [name for name in options.cases if name not in CASES]
     if unknown:
         parser.error(f"unknown case(s) {unknown}; choose from {list(CASES)}")
+    if options.scaling is not None:
+        curves = scaling_curves(options.repeat)
+        if curves:
+            plot_scaling(curves, options.scaling)
+        return
 
     print(f"{'case':40} {'ours s':>9} {'anchor s':>9} {'ratio':>7}  {'max diff':>9}  anchor")
     figures = {}
@@ -695,23 +1023,7 @@ def main():
             our_time, our_result = best_time(ours, options.repeat)
             their_time, difference = theirs, "-"
         else:
-            if isinstance(theirs, Measured):
-                our_time, our_result = best_time(ours, options.repeat)
-                their_time, their_result = theirs.seconds, theirs.result
-            else:
-                # Alternate the two, so that a machine whose speed drifts (shared
-                # hosts do) slows both sides alike; best of each.  A slow anchor
-                # (a Python loop, Blender's IK) stops repeating once it has had
-                # ANCHOR_SECONDS.
-                our_time = their_time = float("inf")
-                spent = 0.0
-                for _ in range(options.repeat):
-                    seconds, our_result = best_time(ours, 1)
-                    our_time = min(our_time, seconds)
-                    if spent < ANCHOR_SECONDS:
-                        seconds, their_result = best_time(theirs, 1)
-                        their_time = min(their_time, seconds)
-                        spent += seconds
+            our_time, their_time, our_result, their_result = time_against_anchor(ours, theirs, options.repeat)
             difference = compare(our_result, their_result)
             difference = difference if isinstance(difference, str) else f"{difference:9.2e}"
         ratio = "-" if "accuracy only" in anchor else f"{their_time / our_time:7.2f}"

@@ -37,13 +37,21 @@ arrays so that every numpy inner loop runs over the block.  Each numpy
 call hands the GIL over, so the kernel makes few, large calls, and it
 writes into per-thread scratch arrays (fresh temporaries made the
 allocator return and re-fault pages on every block).  The hash chain is
-factored through a 259 x 259 table of PERM(y + PERM(z)): the 16 partial
-hashes of a point's lattice columns are one gather at constant offsets
-from one index.  Each lattice row (four consecutive x-neighbours) is
-stored as the four coefficients of its spline segment, so one 16-byte
-(float32) or 32-byte (float64) gather per row and a polynomial in u
-evaluate the x pass; y and z then use the product weights wz_k wy_j.
-Periodic lattices take a general (slower) gather path.
+factored through a table holding, for each (z, y) cell, the 16 partial
+hashes PERM(y + j + PERM(z + k)) of its lattice columns as bytes: one
+16-byte gather per point instead of 16 gathers, with int32 index
+arithmetic (vectorised, where int64 conversions are not).
+Each lattice row (four consecutive x-neighbours) is stored as the four
+coefficients of its spline segment, so one 16-byte (float32) or 32-byte
+(float64) gather per row and a polynomial in u, computed as a product of
+complex numbers, evaluate the x pass; y and z then use the product
+weights wz_k wy_j.  The time slices of an
+animation differ only in their hash, so a pass over the points computes
+several and they share the cells and weights.  Periodic lattices take a
+general (slower) gather path.  ``scripts/bench.py`` times turbulence
+against the book's listing compiled with ``gcc -O2``
+(``tests/reference/noise_book.c``), which the tests also check values
+against to 1e-12.
 """
 
 import math
@@ -113,9 +121,13 @@ _THREADS = max(1, min(4, os.cpu_count() or 1))
 _pool = None
 # Guards making and releasing the pool, which may happen on different threads.
 _pool_lock = threading.Lock()
-_HASH_WIDTH = TABSIZE + 3
-# Offsets of the 16 lattice columns (z - 1 .. z + 2, y - 1 .. y + 2) in the hash table.
-_COLUMN_OFFSETS = np.array([k * _HASH_WIDTH + j for k in range(4) for j in range(4)], dtype=np.intp)[:, None]
+# Time slices of an animation computed in one pass over the points (they
+# share the cells and weights), and how many frames ahead a pass looks for them.
+_SLICES_PER_PASS = 4
+_LOOKAHEAD_FRAMES = 64
+# The column-hash tables of the permutations in use (one 1 MB table each,
+# shared by every field of that permutation: all seeds share the book's).
+_COLUMN_HASHES = {}
 
 
 class _Scratch(threading.local):
@@ -162,9 +174,9 @@ def _map(function, count):
 
 
 def release() -> None:
-    """Stop the worker threads and drop the cached noise fields.
+    """Stop the worker threads and drop the cached noise fields and hash tables.
 
-    Both are made again by the next evaluation, which gives the same values
+    All are made again by the next evaluation, which gives the same values
     as before.  The Blender add-on calls this when it is disabled, so
     nothing of it keeps running; the call waits until the worker threads
     have finished.
@@ -187,6 +199,7 @@ def release() -> None:
     if pool is not None:
         pool.shutdown(wait=True)
     _FIELDS.clear()
+    _COLUMN_HASHES.clear()
 
 
 def catmull_rom_weights(u: npt.ArrayLike) -> np.ndarray:
@@ -223,31 +236,28 @@ def catmull_rom_weights(u: npt.ArrayLike) -> np.ndarray:
     return w
 
 
-def _planar_weights(u, out=None, square=None):
-    """:func:`catmull_rom_weights` of an array, stacked first: (4,) + u.shape, same arithmetic."""
-    w = np.empty((4,) + u.shape, dtype=u.dtype) if out is None else out
+def _planar_weights(u, w, square, triple_w3):
+    """:func:`catmull_rom_weights` of an array into ``w``, stacked first: (4,) + u.shape.
+
+    Rearranged to 13 array operations instead of 18 (the weights are equal
+    to rounding): with w3 = (u^3 - u^2) / 2,
+    w0 = (u^2 - u) / 2 - w3, w1 = 1 - u^2 + 3 w3, w2 = (u + u^2) / 2 - 3 w3.
+    At u = 0 they are exactly (0, 1, 0, 0), so lattice points stay exact.
+    """
+    half = u.dtype.type(0.5)
     u2 = np.multiply(u, u, out=square)
-    # w0 = u ((1 - u/2) u - 1/2), as in catmull_rom_weights.
-    np.multiply(u, u.dtype.type(0.5), out=w[0])
-    np.subtract(u.dtype.type(1.0), w[0], out=w[0])
-    w[0] *= u
-    w[0] -= u.dtype.type(0.5)
-    w[0] *= u
-    # w1 = u^2 (1.5 u - 2.5) + 1
-    np.multiply(u, u.dtype.type(1.5), out=w[1])
-    w[1] -= u.dtype.type(2.5)
-    w[1] *= u2
-    w[1] += u.dtype.type(1.0)
-    # w2 = u ((2 - 1.5 u) u + 0.5)
-    np.multiply(u, u.dtype.type(1.5), out=w[2])
-    np.subtract(u.dtype.type(2.0), w[2], out=w[2])
-    w[2] *= u
-    w[2] += u.dtype.type(0.5)
-    w[2] *= u
-    # w3 = u^2 (0.5 u - 0.5)
-    np.multiply(u, u.dtype.type(0.5), out=w[3])
-    w[3] -= u.dtype.type(0.5)
-    w[3] *= u2
+    np.multiply(u2, u, out=w[3])
+    w[3] -= u2
+    w[3] *= half
+    np.subtract(u2, u, out=w[0])
+    w[0] *= half
+    w[0] -= w[3]
+    np.multiply(w[3], u.dtype.type(3.0), out=triple_w3)
+    np.subtract(u.dtype.type(1.0), u2, out=w[1])
+    w[1] += triple_w3
+    np.add(u, u2, out=w[2])
+    w[2] *= half
+    w[2] -= triple_w3
     return w
 
 
@@ -414,6 +424,31 @@ def loop_time_periods(loop_period: float, speed: float, frequencies: Sequence[fl
     return [max(1, int(math.floor(loop_period * speed * f + 0.5))) for f in frequencies]
 
 
+def _column_hashes(permutation):
+    """Per lattice cell (z, y), the partial hashes of its 16 lattice columns, as one 16-byte row.
+
+    Row ``z * 256 + y`` holds PERM(y + j + PERM(z + k)) for k, j = -1 .. 2
+    (k major) as bytes: a point's 16 column hashes are then one gather of
+    a width numpy copies fast, where a table of single hashes needs 16
+    gathers and 16 index additions.  1 MB (bytes rather than int16 halve
+    it, and the cache misses), shared by every field of the same
+    permutation.
+    """
+    key = permutation.tobytes()
+    table = _COLUMN_HASHES.get(key)
+    if table is None:
+        if len(_COLUMN_HASHES) > 8:
+            _COLUMN_HASHES.clear()
+        cells = np.arange(TABSIZE)
+        offsets = np.arange(-1, 3)
+        z = cells[:, None, None, None] + offsets[None, None, :, None]
+        y = cells[None, :, None, None] + offsets[None, None, None, :]
+        hashes = permutation[(y + permutation[z & TABMASK]) & TABMASK].astype(np.uint8)
+        table = _COLUMN_HASHES[key] = np.ascontiguousarray(hashes).reshape(-1).view("V16")
+        table.setflags(write=False)
+    return table
+
+
 class NoiseField:
     """One value-noise field (B.6.1): a seed's lattice table and a permutation.
 
@@ -466,18 +501,12 @@ class NoiseField:
 
     def _build_tables(self):
         p = self.permutation
-        self._perm16 = p.astype(np.int16)
         lattice = self.values[:, p]  # value at hash h is values[PERM(h)]
         self._lattice = {np.dtype(np.float32): lattice.astype(np.float32), np.dtype(np.float64): lattice}
-        # _hash2[(z + 1) * 259 + y + 1] = PERM(y + PERM(z)) for z, y in -1 .. 257
-        # (intp): the 16 partial hashes of a point's lattice columns are 16
-        # gathers at constant offsets from one base index.
-        z = np.arange(-1, TABSIZE + 2)[:, None]
-        y = np.arange(-1, TABSIZE + 2)[None, :]
-        self._hash2 = np.ascontiguousarray(p[(y + p[z & TABMASK]) & TABMASK].astype(np.intp)).reshape(-1)
+        self._column_hashes = _column_hashes(p)
         # _coefficients[dtype][c][m] holds (c0, c1, c2, c3) of B.6.1's spline over
         # the lattice row L[m - 1 .. m + 2] (m = ix + hash, 0 .. 511), so that the
-        # x pass is a Horner evaluation of one gathered 16- or 32-byte row.
+        # x pass is one gathered 16- or 32-byte row times the powers of u.
         m = np.arange(2 * TABSIZE)
         knots = np.stack([lattice[:, (m + d) & TABMASK] for d in (-1, 0, 1, 2)], axis=-1)  # (3, 512, 4)
         k0, k1, k2, k3 = (knots[..., i] for i in range(4))
@@ -561,50 +590,76 @@ class NoiseField:
         """
         if periods is not None:
             return self._block_periodic(qt, h, components, periods, out)
+        self._lattice_sum(self._cells(qt, workspace), h, components, out, workspace)
+
+    def _cells(self, qt, workspace):
+        """What the time slices of a block share: wrapped lattice cells and the spline weights.
+
+        Returns ``(index, wyz, powers)``: the cells (3, n) as int32 modulo
+        256, the y-z weight products wz_k wy_j of lattice column k * 4 + j
+        (16, n), and the powers (1, -u, u^2, -u^3) of the x fraction (n, 4),
+        interleaved like the coefficient rows (the signs make the x pass one
+        complex product, see :meth:`_lattice_sum`).  All live in ``workspace``.
+        """
         dtype = qt.dtype
         n = qt.shape[1]
         scratch = workspace.array
         cell = np.floor(qt, out=scratch("cell", (3, n), dtype))
-        index = scratch("index", (3, n), np.intp)
+        # int32 lattice indices (the coordinates are within 2^31 cells): the
+        # float-to-int32 conversion and the index arithmetic are vectorised,
+        # where int64 ones are not.
+        index = scratch("index", (3, n), np.int32)
         np.copyto(index, cell, casting="unsafe")
         u = np.subtract(qt, cell, out=cell)
         index &= TABMASK
-        ix, iy, iz = index
-        if h is not None:
-            iz += h
-            iz &= TABMASK
-        base = np.multiply(iz, _HASH_WIDTH, out=scratch("base", (n,), np.intp))
-        base += iy
-        # m[k * 4 + j] = ix + PERM(iy + j - 1 + PERM(iz + k - 1)), the coefficient
-        # row of each lattice column, from one gather.  Few, large numpy calls
-        # matter: each call hands the GIL over, which is what limits threads.
-        columns = np.add(base, _COLUMN_OFFSETS, out=scratch("columns", (16, n), np.intp))
-        m = np.take(self._hash2, columns, mode="clip", out=scratch("m", (16, n), np.intp))
-        m += ix
         # y and z weights together, (4, 2, n), then their products for row k * 4 + j.
-        w = _planar_weights(u[1:], out=scratch("w", (4, 2, n), dtype), square=scratch("u2", (2, n), dtype))
+        w = _planar_weights(u[1:], scratch("w", (4, 2, n), dtype), scratch("u2", (2, n), dtype),
+                            scratch("w3x3", (2, n), dtype))
         wyz = np.multiply(w[:, 1][:, None, :], w[:, 0][None, :, :], out=scratch("wyz", (4, 4, n), dtype))
-        wyz = wyz.reshape(16, n)
-        # Powers (1, u, u^2, u^3) of the x fraction, interleaved like the rows.
         powers = scratch("powers", (n, 4), dtype)
         powers[:, 0] = 1.0
-        powers[:, 1] = u[0]
+        np.negative(u[0], out=powers[:, 1])
         np.multiply(u[0], u[0], out=powers[:, 2])
-        np.multiply(powers[:, 2], u[0], out=powers[:, 3])
+        np.multiply(powers[:, 2], powers[:, 1], out=powers[:, 3])
+        return index, wyz.reshape(16, n), powers
+
+    def _lattice_sum(self, cells, h, components, out, workspace):
+        """B.6.1's spline over the 4 x 4 x 4 lattice points of each cell of :meth:`_cells`, into ``out``.
+
+        ``h`` (None, an int or an int array (n,)) is the time-lattice hash
+        added in front of PERM(iz); the cells themselves are left as they are,
+        so several slices can share them.
+        """
+        index, wyz, powers = cells
+        dtype = wyz.dtype
+        n = wyz.shape[1]
+        scratch = workspace.array
+        ix, iy, iz = index
+        if h is not None:
+            iz = np.add(iz, h, out=scratch("iz", (n,), np.int32))
+            iz &= TABMASK
+        block = np.left_shift(iz, 8, out=scratch("block", (n,), np.int32))
+        block |= iy
+        # m[k * 4 + j] = ix + PERM(iy + j - 1 + PERM(iz + k - 1)), the coefficient
+        # row of each lattice column: one 16-byte gather of the 16 column hashes,
+        # then ix added while they are turned planar.  Few, large numpy calls
+        # matter: each call hands the GIL over, which is what limits threads.
+        hashes = np.take(self._column_hashes, block, mode="clip", out=scratch("hashes", (n,), "V16"))
+        m = np.add(hashes.view(np.uint8).reshape(n, 16).T, ix, out=scratch("m", (16, n), np.int32))
         complex_type = np.complex64 if dtype == np.float32 else np.complex128
         table = self._coefficients[dtype]
         rows = scratch("rows", (16, n), table[0].dtype)
-        z = scratch("z", (16, n), complex_type)
+        pairs = rows.view(complex_type).reshape(16, n, 2)
+        signed_powers = powers.view(complex_type)
         r = scratch("r", (16, n), dtype)
         for component in range(components):
             np.take(table[component], m, mode="clip", out=rows)
-            c = rows.view(dtype).reshape(16, n, 4)
-            # x: (c0 + c2 u^2) + (c1 u + c3 u^3) for all 16 rows at once; the
-            # pairs are added as complex numbers (contiguous, vectorised).
-            c *= powers
-            pairs = c.view(complex_type).reshape(16, n, 2)
-            np.add(pairs[..., 0], pairs[..., 1], out=z)
-            np.add(z.real, z.imag, out=r)
+            # x for all 16 rows at once: c0 + c1 u + c2 u^2 + c3 u^3 is
+            # Re[(c0 + i c1)(1 - i u)] + Re[(c2 + i c3)(u^2 - i u^3)], so the
+            # rows times the signed powers as complex numbers (one vectorised
+            # pass, where real products and pair sums took three).
+            np.multiply(pairs, signed_powers, out=pairs)
+            np.add(pairs[..., 0].real, pairs[..., 1].real, out=r)
             # Then y and z together: sum over rows of wz_k wy_j r_kj.
             r *= wyz
             np.add.reduce(r, axis=0, out=out if out.ndim == 1 else out[:, component])
@@ -696,12 +751,17 @@ class NoiseField:
         it = cell.astype(np.int64)
         slice_values = np.empty_like(scratch)
         spatial_q = q[:3]
+        # The four slices differ only in their hash: the cells and weights are shared.
+        cells = None if spatial is not None else self._cells(spatial_q, workspace)
         for l in range(4):
             k = it + (l - 1)
             if time_period is not None:
                 k = k % time_period
             h = self.permutation[k & TABMASK]
-            self._block(spatial_q, h, components, spatial, slice_values, workspace)
+            if cells is None:
+                self._block(spatial_q, h, components, spatial, slice_values, workspace)
+            else:
+                self._lattice_sum(cells, h, components, slice_values, workspace)
             weight = wt[:, l] if slice_values.ndim == 1 else wt[:, l, None]
             if l == 0:
                 np.multiply(slice_values, weight, out=scratch)
@@ -955,8 +1015,10 @@ class NoiseField:
 
         The spatial part is computed once per time-lattice slice and octave
         and kept while the frames need it, so each frame costs a 1-D spline
-        over four cached slices per octave; frames in increasing order use
-        the cache best.
+        over four cached slices per octave.  Slices are computed a few at a
+        time, the one a frame lacks with the next ones later frames will
+        read, sharing their cells and weights; frames in increasing order
+        use the cache best.
 
         Parameters
         ----------
@@ -998,8 +1060,8 @@ class NoiseField:
         >>> from animtools import noise
         >>> for frame, values in noise.NoiseField().over_time([[0.3, 0.2, 0.1]], [0, 1], octaves=2):
         ...     print(frame, values.round(6).tolist())
-        0.0 [0.191736]
-        1.0 [0.179915]
+        0.0 [0.101708]
+        1.0 [0.090864]
         """
         dtype = _check_dtype(dtype)
         points = as_float_array(points, "points", trailing=(3,))
@@ -1016,16 +1078,18 @@ class NoiseField:
             raise InvalidInputError(f"components must be 1 or 3, got {describe(components)}")
         scale = (dtype.type(1.0 / (self.bound(4, components) * sum(r[1] for r in rates)))
                  if normalize else None)
-        caches = [dict() for _ in rates]
         workspace = _Scratch()
+        octave_slices = [_TimeSlices(self, flat, f, [_time_keys(float(tau), period) for tau in taus[o]],
+                                     components, dtype, workspace)
+                         for o, (f, _, _, period) in enumerate(rates)]
         term = np.empty((flat.shape[0],) + shape[len(points.shape) - 1:], dtype=dtype)
         value = np.empty_like(term)
         for index, frame in enumerate(frame_values):
             total = None
-            for o, (f, a, _, period) in enumerate(rates):
+            for o, (_, a, _, _) in enumerate(rates):
                 # The first octave's value becomes the frame's total, so it needs a new array.
-                value = self._octave_at(flat, f, float(taus[o, index]), period, caches[o], components, dtype,
-                                        workspace, value if total is not None else None, term)
+                value = self._octave_at(octave_slices[o], index, float(taus[o, index]), dtype,
+                                        value if total is not None else None, term)
                 if absolute:
                     np.abs(value, out=value)
                 if a != 1.0:
@@ -1038,26 +1102,19 @@ class NoiseField:
                 total *= scale
             yield float(frame), total.reshape(shape)
 
-    def _octave_at(self, flat, frequency, tau, period, cache, components, dtype, workspace, out, term):
-        """One octave of N4 at time coordinate ``tau``: B.6.1's spline in t over four cached 3-D slices.
+    def _octave_at(self, slices, index, tau, dtype, out, term):
+        """One octave of N4 at frame ``index`` (time coordinate ``tau``): B.6.1's spline in t over four 3-D slices.
 
-        ``cache`` maps time-lattice indices to their slices; slices no longer
-        needed are dropped, missing ones computed.  The result is written
-        into ``out`` (a new array when None), ``term`` is scratch.
+        ``slices`` is the octave's :class:`_TimeSlices`.  The result is
+        written into ``out`` (a new array when None), ``term`` is scratch.
         """
         cell = math.floor(tau)
         weights = catmull_rom_weights(np.array(tau - cell)).astype(dtype)
-        needed = [(cell + l - 1) % period if period is not None else cell + l - 1 for l in range(4)]
-        for key in list(cache):
-            if key not in needed:
-                del cache[key]
-        for l, key in enumerate(needed):
-            if key not in cache:
-                cache[key] = self._slice(flat, frequency, key, components, dtype, workspace)
+        for l, values in enumerate(slices.at(index)):
             if l == 0:
-                out = np.multiply(cache[key], weights[l], out=out)
+                out = np.multiply(values, weights[l], out=out)
             else:
-                out += np.multiply(cache[key], weights[l], out=term)
+                out += np.multiply(values, weights[l], out=term)
         return out
 
     def animate(self, points: npt.ArrayLike, frames: npt.ArrayLike, **options: object) -> np.ndarray:
@@ -1089,20 +1146,75 @@ class NoiseField:
         """
         return np.stack([values for _, values in self.over_time(points, frames, **options)])
 
-    def _slice(self, flat, frequency, time_index, components, dtype, workspace):
-        """3-D noise of points * frequency on the time-lattice slice ``time_index``."""
-        out = np.empty((flat.shape[0],) + ((components,) if components > 1 else ()), dtype=dtype)
-        h = int(self.permutation[int(time_index) & TABMASK])
+    def _slices(self, flat, frequency, time_indices, components, dtype, workspace):
+        """3-D noise of points * frequency on each time-lattice slice of ``time_indices``: {index: values}.
+
+        One pass over the point blocks computes every slice, so they share
+        each block's cells and weights (:meth:`_cells`).
+        """
+        shape = (flat.shape[0],) + ((components,) if components > 1 else ())
+        slices = {key: np.empty(shape, dtype=dtype) for key in time_indices}
+        hashes = {key: int(self.permutation[int(key) & TABMASK]) for key in slices}
         f = dtype.type(frequency)
 
         def run(block):
-            p = np.ascontiguousarray(flat[block].T, dtype=dtype)
+            # A copy, always: for a one-point block the transposed view is
+            # contiguous already, and scaling it in place would scale the
+            # caller's points (again on every pass).
+            p = np.array(flat[block].T, dtype=dtype, order="C")
             if frequency != 1.0:
                 p *= f
-            self._block(p, h, components, None, out[block], workspace)
+            cells = self._cells(p, workspace)
+            for key, values in slices.items():
+                self._lattice_sum(cells, hashes[key], components, values[block], workspace)
 
         _map(run, flat.shape[0])
-        return out
+        return slices
+
+
+def _time_keys(tau, period):
+    """The four time-lattice indices whose slices the spline in t at ``tau`` reads (wrapped for a loop)."""
+    cell = math.floor(tau)
+    return [(cell + l - 1) % period if period is not None else cell + l - 1 for l in range(4)]
+
+
+class _TimeSlices:
+    """The 3-D slices of one octave's time lattice that the frames of an :meth:`NoiseField.over_time` run read.
+
+    A slice is computed when a frame first needs it, together with the
+    next few slices later frames will need (up to ``_SLICES_PER_PASS`` in
+    one pass: they share the cells and weights, about a fifth of a slice's
+    cost), and dropped once the current frame does not read it and it was
+    not computed ahead for a later one.  So at most a few slices per
+    octave are held, whatever the order of the frames.
+    """
+
+    def __init__(self, field, flat, frequency, keys_by_frame, components, dtype, workspace):
+        self.field, self.flat, self.frequency = field, flat, frequency
+        self.keys_by_frame = keys_by_frame
+        self.components, self.dtype, self.workspace = components, dtype, workspace
+        self.cache = {}
+        self.early = set()
+
+    def at(self, index):
+        """The four slices frame ``index`` reads, in the order of the spline's knots."""
+        needed = self.keys_by_frame[index]
+        self.early.difference_update(needed)
+        for key in list(self.cache):
+            if key not in needed and key not in self.early:
+                del self.cache[key]
+        batch = dict.fromkeys(key for key in needed if key not in self.cache)
+        if batch:
+            for later in self.keys_by_frame[index + 1:index + 1 + _LOOKAHEAD_FRAMES]:
+                for key in later:
+                    if len(batch) < _SLICES_PER_PASS and key not in self.cache and key not in batch:
+                        batch[key] = None
+                        self.early.add(key)
+                if len(batch) >= _SLICES_PER_PASS:
+                    break
+            self.cache.update(self.field._slices(self.flat, self.frequency, list(batch), self.components,
+                                                 self.dtype, self.workspace))
+        return [self.cache[key] for key in needed]
 
 
 _FIELDS = {}

@@ -1,5 +1,5 @@
-"""Value noise, turbulence and loops (B.6.1, B.6.2) against a plain scalar oracle; bake settings refuse
-out-of-range values by name."""
+"""Value noise, turbulence and loops (B.6.1, B.6.2) against a plain scalar oracle and the book's C listing
+(built with gcc); bake settings refuse out-of-range values by name."""
 
 import math
 import re
@@ -13,6 +13,8 @@ from hypothesis import strategies as st
 from animtools import noise
 from animtools.errors import InvalidInputError
 from animtools.noise import RandomNumbers, _noise
+
+import _noise_book_oracle
 
 FIELD = noise.NoiseField()
 
@@ -228,6 +230,65 @@ def test_four_d_noise_matches_the_oracle_and_wraps_in_time():
                                atol=1e-12)
     np.testing.assert_allclose(FIELD.noise(points + [0, 0, 0, 3.0], period=(None, None, None, 3)), periodic,
                                atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def book_listing():
+    """The book's noise listing in C (tests/reference/noise_book.c), compiled with gcc -O2."""
+    reason = _noise_book_oracle.missing_reason()
+    if reason is not None:
+        pytest.skip(reason)
+    return _noise_book_oracle.load
+
+
+@pytest.mark.parametrize("field", [FIELD, noise.NoiseField("smoke", permutation="seeded")],
+                         ids=["book permutation", "seeded permutation"])
+def test_noise_and_turbulence_equal_the_books_c_listing(book_listing, field):
+    book = book_listing(field)
+    rng = np.random.default_rng(31)
+    # Several threaded blocks; negative coordinates, far cells (every table
+    # wrap) and exact lattice points among them.
+    points = rng.uniform(-300, 300, (20_000, 3))
+    points[:500] = np.round(points[:500])
+    points[500:1000] = np.round(points[500:1000]) + [[1e-9, -1e-9, 0.5]]
+    np.testing.assert_allclose(field.noise(points), book.noise(points), atol=1e-12, rtol=0)
+    near = points / 30.0
+    np.testing.assert_allclose(field.turbulence(near, 1, 64), book.turbulence(near, 1, 64), atol=1e-12, rtol=0)
+    np.testing.assert_allclose(field.turbulence(near[:2000], 0.5, 20.0), book.turbulence(near[:2000], 0.5, 20.0),
+                               atol=1e-12, rtol=0)
+
+
+@pytest.mark.parametrize("components", [1, 3])
+def test_time_slices_computed_together_equal_one_at_a_time(components, monkeypatch):
+    # A pass computes a frame's missing slices with the next ones later frames
+    # need; frames out of order and a loop revisit slices already dropped.
+    points = random_points(22, 3000, scale=6)
+    frames = np.r_[np.arange(0.0, 30.0), [5.0, 29.0, 0.0, 47.5, 12.25]]
+    options = dict(octaves=3, speed=0.4, loop_period=48, components=components, dtype=np.float64)
+    together = FIELD.animate(points, frames, **options)
+    monkeypatch.setattr(_noise, "_SLICES_PER_PASS", 1)
+    alone = FIELD.animate(points, frames, **options)
+    np.testing.assert_array_equal(together, alone)
+    explicit = FIELD.animate(points, [frames[-1]], **options)
+    np.testing.assert_array_equal(together[-1:], explicit)
+
+
+@pytest.mark.parametrize("count", [1, 8193])
+def test_over_time_leaves_the_points_alone_and_a_one_point_block_is_no_different(count):
+    # A one-point block (one point, or the last of 8193) once scaled the
+    # caller's array in place on every slice, and so gave other values.
+    points = random_points(23, count, scale=6)
+    given = points.copy()
+    frames = np.arange(0.0, 12.0)
+    options = dict(octaves=3, speed=0.5, dtype=np.float64)
+    alone = FIELD.animate(points, frames, **options)
+    np.testing.assert_array_equal(points, given)
+    with_neighbour = FIELD.animate(np.r_[points[-1:], points[-1:]], frames, **options)
+    np.testing.assert_allclose(alone[:, -1], with_neighbour[:, 0], atol=1e-14, rtol=0)
+    wobble = noise.transform_noise(noise.NoiseSettings(octaves=3, speed=0.5), ["Cube"], frames, {"location": 1.0})
+    pair = noise.transform_noise(noise.NoiseSettings(octaves=3, speed=0.5), ["Cube", "Sphere"], frames,
+                                 {"location": 1.0})
+    np.testing.assert_allclose(wobble["location"][0], pair["location"][0], atol=1e-14, rtol=0)
 
 
 def test_loop_periods_round_half_up_and_at_least_one():
