@@ -13,10 +13,10 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from .._arrays import cross3, vector_norm
+from .._arrays import vector_norm
 from ..errors import DegenerateGeometryError, InvalidInputError
 from ._grouped import _group_starts
-from ._hull_frame import _checked_points, _local_frame, _relative_tolerance
+from ._hull_frame import _checked_points, _dot3, _local_frame, _norm3, _relative_tolerance
 
 
 def _link(tri, count):
@@ -61,15 +61,27 @@ def _components(count, a, b):
 def _triangle_planes(X, tri):
     """Unit normals, plane offsets, doubled areas and longest edges of the triangles.
 
-    By corner, not as (F, 3, 3): a dense mesh has two triangles per point.
+    By coordinate column, not as (F, 3) rows: a dense mesh has two
+    triangles per point, and numpy's reductions along a row of three
+    numbers are several times slower than the same sums written out
+    (:func:`_norm3`, :func:`_dot3` keep the results bit for bit).
     """
-    a, b, c = X[tri[:, 0]], X[tri[:, 1]], X[tri[:, 2]]
-    ab, bc, ca = b - a, c - b, a - c
-    normals = cross3(ab, -ca)
-    lengths = vector_norm(normals)
-    normals /= np.where(lengths > 0, lengths, 1.0)[:, None]
-    offsets = np.einsum("ij,ij->i", normals, (a + b + c) / 3.0)
-    longest = np.maximum(np.maximum(vector_norm(ab), vector_norm(bc)), vector_norm(ca))
+    columns = X[:, 0], X[:, 1], X[:, 2]
+    a, b, c = ([column[corner] for column in columns] for corner in tri.T)
+    ab = [q - p for p, q in zip(a, b)]
+    bc = [q - p for p, q in zip(b, c)]
+    ca = [p - q for p, q in zip(a, c)]
+    across = [-value for value in ca]
+    nx = ab[1] * across[2] - ab[2] * across[1]
+    ny = ab[2] * across[0] - ab[0] * across[2]
+    nz = ab[0] * across[1] - ab[1] * across[0]
+    lengths = _norm3(nx, ny, nz)
+    safe = np.where(lengths > 0, lengths, 1.0)
+    normals = np.empty((tri.shape[0], 3))
+    normals[:, 0], normals[:, 1], normals[:, 2] = nx / safe, ny / safe, nz / safe
+    centroid = [(p + q + r) / 3.0 for p, q, r in zip(a, b, c)]
+    offsets = _dot3(normals[:, 0], normals[:, 1], normals[:, 2], *centroid)
+    longest = np.maximum(np.maximum(_norm3(*ab), _norm3(*bc)), _norm3(*ca))
     return normals, offsets, lengths, longest
 
 
@@ -79,9 +91,10 @@ def _coplanar_groups(X, tri, nbr, eps, normals, offsets, lengths, longest):
     # Each shared edge once: slot i of face f, whose neighbour g > f has
     # f at its slot j.
     f, i, g = [], [], []
+    faces = np.arange(F)
     for slot in range(3):
         other = nbr[:, slot]
-        once = np.flatnonzero(np.arange(F) < other)
+        once = (faces < other).nonzero()[0]
         f.append(once)
         i.append(np.full(once.size, slot))
         g.append(other[once])
@@ -89,8 +102,10 @@ def _coplanar_groups(X, tri, nbr, eps, normals, offsets, lengths, longest):
     j = np.where(nbr[g, 0] == f, 0, np.where(nbr[g, 1] == f, 1, 2))
     far_f = tri[f, (i + 2) % 3]
     far_g = tri[g, (j + 2) % 3]
-    below_g = np.einsum("ij,ij->i", normals[g], X[far_f]) - offsets[g]
-    below_f = np.einsum("ij,ij->i", normals[f], X[far_g]) - offsets[f]
+    columns = X[:, 0], X[:, 1], X[:, 2]
+    normal_columns = normals[:, 0], normals[:, 1], normals[:, 2]
+    below_g = _dot3(*(n[g] for n in normal_columns), *(x[far_f] for x in columns)) - offsets[g]
+    below_f = _dot3(*(n[f] for n in normal_columns), *(x[far_g] for x in columns)) - offsets[f]
     # Error of "far vertex of f against g's plane" ~ rounding * (height of
     # f over the edge) / (smallest height of g) ~ A_f L_g / (A_g |e|), with
     # A the doubled areas and L the longest edges; compare the two.

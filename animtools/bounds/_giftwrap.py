@@ -237,6 +237,9 @@ def _gift_wrap_3d(X, eps):
 
     Returns the rings (indices into X).
     """
+    # A hull has at least four faces: a budget below that refuses at once
+    # rather than after a few passes over millions of points.
+    _check_work(3, X.shape[0])
     p1, _, normal = _highest_triangle(X, eps)
     wrapping = _Wrapping()
     wrapping.add(*_planar_face(X, eps, p1, normal))

@@ -10,18 +10,21 @@ import numpy as np
 
 def _ranges(starts, counts):
     """Concatenation of the integer ranges [start, start + count)."""
-    total = int(np.sum(counts))
+    ends = counts.cumsum()
+    total = int(ends[-1]) if ends.size else 0
     if total == 0:
         return np.empty(0, dtype=np.int64)
-    ends = np.cumsum(counts)
-    return np.repeat(starts - ends + counts, counts) + np.arange(total)
+    return (starts - ends + counts).repeat(counts) + np.arange(total)
 
 
 def _group_starts(sorted_keys):
     """Positions where a run of equal ``sorted_keys`` begins."""
     if sorted_keys.size == 0:
         return np.empty(0, dtype=np.int64)
-    return np.flatnonzero(np.concatenate(([True], sorted_keys[1:] != sorted_keys[:-1])))
+    change = np.empty(sorted_keys.size, dtype=bool)
+    change[0] = True
+    np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=change[1:])
+    return change.nonzero()[0]
 
 
 def _first_max(values, starts):
@@ -31,9 +34,11 @@ def _first_max(values, starts):
     order, so the first maximum is the first occurrence of a coordinate.
     """
     maxima = np.maximum.reduceat(values, starts)
-    counts = np.diff(np.append(starts, values.size))
+    counts = np.empty(starts.size, dtype=np.int64)
+    counts[:-1] = starts[1:] - starts[:-1]
+    counts[-1:] = values.size - starts[-1:]
     positions = np.arange(values.size)
-    positions[values != np.repeat(maxima, counts)] = values.size
+    positions[values != maxima.repeat(counts)] = values.size
     return np.minimum.reduceat(positions, starts), maxima
 
 

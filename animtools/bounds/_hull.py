@@ -7,11 +7,17 @@ Two methods build the same hull:
   on each supporting plane form one convex polygon, wrapped in the plane
   the same way.  It is the reference method: O(n h), capped at
   :data:`GIFT_WRAP_WORK_LIMIT` (a few seconds, ~2,000 hull points).
-* :func:`convex_hull` is a numpy-vectorised quickhull for real meshes: it
-  discards the points inside the hull of the extreme points along 26
-  directions in one pass, then inserts many independent points per numpy
-  pass (each with its own region of visible faces), so even a sphere whose
-  every point is a vertex costs O(n log n) work in a few hundred passes.
+* :func:`convex_hull` is the fast method for real meshes, vectorised with
+  numpy.  It hulls the extreme points along 26 directions at once,
+  discards the points inside that hull in one pass, and inserts the rest
+  in a fixed pseudo-random order with every ridge advancing at once
+  (``_ridges``): the incremental hull of that order, in a few dozen numpy
+  passes for a mesh of thousands of points.  When tens of thousands of
+  points remain (a dense sphere), or the tolerance makes the incremental
+  decisions contradict each other, a quickhull that inserts many
+  independent points per pass builds it instead (``_quickhull``), in
+  O(n log n) work and a few hundred passes even when every point is a
+  vertex.
 
 Both return a :class:`ConvexHull` of true planar polygons: coplanar
 triangles are merged (:func:`merge_coplanar`), points on a face or an edge
@@ -32,11 +38,11 @@ reports the tolerance it used.
 
 The work is split over private modules, each importing only ones before it:
 ``_grouped`` (run-length helpers), ``_hull_frame`` (argument checks, local
-frame, starting simplex), ``_hull_result`` (:class:`ConvexHull`, its
-assembly and consistency check), ``_faces`` (merging coplanar triangles,
-:func:`merge_coplanar`), ``_planar`` (2-D hulls), ``_quickhull`` and
-``_giftwrap`` (the two builders); this module runs them at escalating
-tolerances.
+frame, extreme points, starting simplex, triangle planes), ``_hull_result``
+(:class:`ConvexHull`, its assembly and consistency check), ``_faces``
+(merging coplanar triangles, :func:`merge_coplanar`), ``_planar`` (2-D
+hulls), ``_ridges``, ``_quickhull`` and ``_giftwrap`` (the builders); this
+module runs them at escalating tolerances.
 """
 
 from collections.abc import Callable
@@ -62,24 +68,27 @@ __all__ = [
 
 def convex_hull(points: npt.ArrayLike, tolerance: float | None = None,
                 progress: Callable[[int, int], object] | None = None) -> ConvexHull:
-    """Convex hull of a point set by a vectorised quickhull.
+    """Convex hull of a point set, vectorised for meshes small and large.
 
     The fast counterpart of :func:`gift_wrap_hull` (B.2.10), with the same
     result.  The points farther than the tolerance outside the hull of the
     extreme points along 26 directions are found in one pass; only they
-    enter the quickhull.  The result is checked (faces planar, edges
-    convex); input degenerate just above the tolerance, where rounding
-    cannot decide which faces a point sees, is rebuilt with the tolerance
-    ten times larger (up to 1e-6), and the tolerance used is the result's
-    ``tolerance``.
+    are inserted, by the incremental hull with every ridge advancing at
+    once or, when tens of thousands remain, by a quickhull that inserts
+    many independent points per pass.  The result is checked (faces
+    planar, edges convex); input degenerate just above the tolerance,
+    where rounding cannot decide which faces a point sees, is rebuilt with
+    the tolerance ten times larger (up to 1e-6), and the tolerance used is
+    the result's ``tolerance``.
 
     Which points a face sees is decided at the finer of ``tolerance`` and
     :data:`DEFAULT_TOLERANCE`, and coplanar faces are then merged at
     ``tolerance`` (Qhull's post-merging): deciding visibility at a
     tolerance as large as a dense mesh's facet sag gives triangles that
-    are not convex at all (a 250 x 125 UV sphere at 6.4e-5).  When every
-    point is a hull vertex (a dense UV sphere) time is O(n log n), about
-    40 us per point at 250,000 points and 60 us at 2M, and memory about
+    are not convex at all (a 250 x 125 UV sphere at 6.4e-5).  A mesh of
+    a few thousand vertices takes a few dozen numpy passes (milliseconds);
+    when every point is a hull vertex (a dense UV sphere) time is
+    O(n log n), about 20 us per point at 250,000 points, and memory about
     1 kB per point (peak).
 
     Parameters
@@ -191,8 +200,10 @@ def _escalating(points, tolerance, build, progress=None, fine_build=False):
     consistent at that tolerance.  The result is checked
     (:func:`_consistent`) and rebuilt with the tolerance ten times larger,
     up to 1e-6 of the model's size, before giving up with a
-    DegenerateGeometryError.  Clean input passes at the first attempt.
-    With ``fine_build`` the builder's visibility tolerance
+    DegenerateGeometryError.  Clean input passes at the first attempt.  A
+    builder returns ``(hull, face groups)`` for this check, or a
+    :class:`ConvexHull` that needs none (low-dimensional, or checked by the
+    builder itself).  With ``fine_build`` the builder's visibility tolerance
     (``frame.build_eps``) starts at :data:`DEFAULT_TOLERANCE` and, while
     the result is inconsistent, grows a thousandfold at a time up to the
     requested tolerance before that one grows.  ``progress`` is passed on.
@@ -212,7 +223,7 @@ def _escalating(points, tolerance, build, progress=None, fine_build=False):
         try:
             hull = build(array, frame) if progress is None else build(array, frame, progress)
             if isinstance(hull, ConvexHull):
-                return hull                  # a point, segment or polygon
+                return hull                  # low-dimensional, or already checked
             hull, groups = hull
             if _consistent(hull, groups, frame):
                 return hull

@@ -86,8 +86,10 @@ def _local_frame(array, relative):
     subtraction, and scaling by a power of two is exact; the tolerance then
     becomes a plain number relative to a model of size ~1.
     """
-    low = array.min(axis=0)
-    high = array.max(axis=0)
+    # Column by column: a reduction along the first axis of an (n, 3)
+    # array runs an inner loop of three numbers and is ten times slower.
+    low = np.array([array[:, i].min() for i in range(3)])
+    high = np.array([array[:, i].max() for i in range(3)])
     # Halves first: high - low itself may overflow for |x| ~ 1e308.
     centre = low / 2 + high / 2
     half = high / 2 - low / 2
@@ -102,6 +104,37 @@ def _local_frame(array, relative):
     diagonal = 2.0 * float(vector_norm(np.ldexp(half, -exponent)))
     eps = relative * diagonal
     return _Frame(X, centre, exponent, eps, float(np.ldexp(eps, exponent)))
+
+
+def _norm3(x, y, z):
+    """``_arrays.vector_norm`` of the vectors with components x, y, z, bit for bit.
+
+    Component arrays instead of (n, 3) rows: numpy's reductions along a row
+    of three are several times slower than the same operations written out.
+    """
+    scale = np.maximum(np.maximum(np.abs(x), np.abs(y)), np.abs(z))
+    safe = np.where(scale > 0, scale, 1.0)
+    return scale * np.sqrt((x / safe) ** 2 + (y / safe) ** 2 + (z / safe) ** 2)
+
+
+def _dot3(ax, ay, az, bx, by, bz):
+    """Dot products by component, summed as numpy's einsum sums three products.
+
+    ``np.einsum("ij,ij->i", a, b)`` adds the x and z terms first, then y;
+    the same order here keeps results bit for bit equal to that form.
+    """
+    return (ax * bx + az * bz) + ay * by
+
+
+def _plane_products(normals, block):
+    """``normals @ block.T`` for (f, 3) normals and (b, 3) points, (f, b), without BLAS.
+
+    np.einsum's own loops over the block's transposed copy: a product whose
+    inner dimension is three gains little from BLAS, and BLAS's worker
+    threads, left spinning after the call, slowed the numpy work that
+    followed by half on a busy two-core machine.
+    """
+    return np.einsum("fc,cb->fb", normals, np.ascontiguousarray(block.T))
 
 
 def _perpendicular(axis):
@@ -122,28 +155,41 @@ def _blocked_argmax(X, func):
     return best_index, best_value
 
 
-# 13 directions, used with both signs: axes, face diagonals, body diagonals.
-_DIRECTIONS = np.array(
-    [[1, 0, 0], [0, 1, 0], [0, 0, 1],
-     [1, 1, 0], [1, -1, 0], [1, 0, 1], [1, 0, -1], [0, 1, 1], [0, 1, -1],
-     [1, 1, 1], [1, 1, -1], [1, -1, 1], [-1, 1, 1]], dtype=np.float64)
-_DIRECTIONS /= np.linalg.norm(_DIRECTIONS, axis=1)[:, None]
-
-
 def _extreme_indices(X):
-    """First index of the extreme point along each of the 26 directions."""
-    top = np.full(len(_DIRECTIONS), -np.inf)
-    bottom = np.full(len(_DIRECTIONS), np.inf)
-    top_index = np.zeros(len(_DIRECTIONS), dtype=np.int64)
-    bottom_index = np.zeros(len(_DIRECTIONS), dtype=np.int64)
-    columns = np.arange(len(_DIRECTIONS))
+    """First index of the extreme point along each of 26 directions.
+
+    The directions are the axes, the face diagonals and the body diagonals,
+    with both signs; their projections are sums and differences of the
+    coordinates (unnormalised, so exact on lattices), taken column by
+    column into (13, block) rows: no matrix product, whose threads cost
+    more than they save on three columns, and every arg-reduction runs
+    along contiguous numbers.  Strict comparisons between blocks keep the
+    first occurrence.
+    """
+    top = np.full(13, -np.inf)
+    bottom = np.full(13, np.inf)
+    top_index = np.zeros(13, dtype=np.int64)
+    bottom_index = np.zeros(13, dtype=np.int64)
+    rows_of = np.arange(13)
     for rows in row_blocks(X.shape[0], _NUMBERS_PER_ROW):
-        projection = X[rows] @ _DIRECTIONS.T
-        high = np.argmax(projection, axis=0)
-        low = np.argmin(projection, axis=0)
-        high_value = projection[high, columns]
-        low_value = projection[low, columns]
-        better = high_value > top            # strict: keeps the first occurrence
+        x, y, z = X[rows, 0], X[rows, 1], X[rows, 2]
+        projection = np.empty((13, x.size))
+        projection[0], projection[1], projection[2] = x, y, z
+        np.add(x, y, out=projection[3])
+        np.subtract(x, y, out=projection[4])
+        np.add(x, z, out=projection[5])
+        np.subtract(x, z, out=projection[6])
+        np.add(y, z, out=projection[7])
+        np.subtract(y, z, out=projection[8])
+        np.add(projection[3], z, out=projection[9])
+        np.subtract(projection[3], z, out=projection[10])
+        np.add(projection[4], z, out=projection[11])
+        np.subtract(projection[4], z, out=projection[12])
+        high = projection.argmax(axis=1)
+        low = projection.argmin(axis=1)
+        high_value = projection[rows_of, high]
+        low_value = projection[rows_of, low]
+        better = high_value > top
         top[better] = high_value[better]
         top_index[better] = high[better] + rows.start
         better = low_value < bottom
@@ -202,6 +248,54 @@ def _spread(X, eps, candidates):
         if distance <= eps or d in (a, b, c):
             return 2, (a, b, c)
     return 3, (a, b, c, d)
+
+
+def _triangle_planes(xs, ys, zs, corners):
+    """Unit normals and offsets ``(nx, ny, nz, w)`` of triangles, ``n . x + w = 0``.
+
+    ``corners`` is (3, k): the k triangles' corner indices into the
+    coordinate columns ``xs``, ``ys``, ``zs``, counter-clockwise seen from
+    outside.  The cross product is that of the two edges at the corner
+    opposite the longest edge: its rounding, relative to the area, is the
+    smallest of the three choices (a sliver's normal would otherwise tilt
+    by rounding * long / short edge).  Written per component: these run
+    on every new face of every pass, mostly a few dozen at a time.
+    """
+    ax, bx, cx = xs[corners]
+    ay, by, cy = ys[corners]
+    az, bz, cz = zs[corners]
+    abx, aby, abz = bx - ax, by - ay, bz - az
+    bcx, bcy, bcz = cx - bx, cy - by, cz - bz
+    cax, cay, caz = ax - cx, ay - cy, az - cz
+    lab = abx * abx + aby * aby + abz * abz
+    lbc = bcx * bcx + bcy * bcy + bcz * bcz
+    lca = cax * cax + cay * cay + caz * caz
+    at_c = (lab >= lbc) & (lab >= lca)            # ab longest: corner c
+    at_a = ~at_c & (lbc >= lca)                   # bc longest: corner a
+    # The edges leaving (u) and reaching (p) the chosen corner, in the
+    # face's cyclic order; n = u x (-p), written without the negation.
+    pick = np.where
+    ux = pick(at_c, cax, pick(at_a, abx, bcx))
+    uy = pick(at_c, cay, pick(at_a, aby, bcy))
+    uz = pick(at_c, caz, pick(at_a, abz, bcz))
+    px = pick(at_c, bcx, pick(at_a, cax, abx))
+    py = pick(at_c, bcy, pick(at_a, cay, aby))
+    pz = pick(at_c, bcz, pick(at_a, caz, abz))
+    nx = uz * py - uy * pz
+    ny = ux * pz - uz * px
+    nz = uy * px - ux * py
+    # The length as _arrays.vector_norm takes it (scaled by the largest
+    # component), by component.
+    scale = np.maximum(np.maximum(np.abs(nx), np.abs(ny)), np.abs(nz))
+    safe = pick(scale > 0, scale, 1.0)
+    length = scale * np.sqrt((nx / safe) ** 2 + (ny / safe) ** 2 + (nz / safe) ** 2)
+    # A face without area gets no plane: it sees nothing and is never
+    # visible (the quickhull then widens the region around it).
+    length = pick(length > 0, length, np.inf)
+    nx /= length
+    ny /= length
+    nz /= length
+    return nx, ny, nz, -(nx * (ax + bx + cx) + ny * (ay + by + cy) + nz * (az + bz + cz)) / 3.0
 
 
 def _segment_ends(X, a, b):

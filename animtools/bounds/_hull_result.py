@@ -10,9 +10,9 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from .._arrays import as_float_array, cross3, row_blocks, unit_vectors, vector_norm
+from .._arrays import as_float_array, cross3, require_nonzero, row_blocks, unit_vectors, vector_norm
 from ._grouped import _faces_by_size
-from ._hull_frame import _NUMBERS_PER_ROW, _nonnegative, _perpendicular
+from ._hull_frame import _NUMBERS_PER_ROW, _dot3, _nonnegative, _perpendicular
 
 
 class ConvexHull(NamedTuple):
@@ -220,18 +220,44 @@ def _canonical_rows(rows):
     return rows[np.argsort(rows[:, 0] * span + rows[:, 1], kind="stable")]
 
 
+def _corner_columns(X, ids):
+    """Coordinates of the corners of polygons ``ids`` (m, k): k (x, y, z) column triples."""
+    columns = X[:, 0], X[:, 1], X[:, 2]
+    return [tuple(column[corner] for column in columns) for corner in ids.T]
+
+
+def _mean_corner(corners):
+    """The polygons' vertex centroids, by component (summed corner after corner, as numpy's mean)."""
+    total = list(corners[0])
+    for corner in corners[1:]:
+        total = [t + c for t, c in zip(total, corner)]
+    return [t / len(corners) for t in total]
+
+
 def _face_normals(X, vertex_ids, rows):
     """Unit normals of polygons ``rows`` (positions in ``vertex_ids``) from Newell's vector area.
 
-    In blocks: the (m, k, 3) temporaries of a dense mesh's millions of
-    triangles would otherwise cost ~600 bytes per input point.
+    By coordinate column (numpy's reductions along rows of three are slow),
+    the operations in the order of the (m, k, 3) form, so bit for bit the
+    same.  In blocks: a dense mesh has millions of triangles, and the
+    temporaries would otherwise cost hundreds of bytes per input point.
     """
     unit = np.empty((rows.shape[0], 3))
     for part in row_blocks(rows.shape[0], _NUMBERS_PER_ROW):
-        ring = X[vertex_ids[rows[part]]]
-        centred = ring - ring.mean(axis=1, keepdims=True)
-        vector_area = np.sum(cross3(centred, np.roll(centred, -1, axis=1)), axis=1)
-        unit[part] = unit_vectors(vector_area, "hull face")
+        corners = _corner_columns(X, vertex_ids[rows[part]])
+        centre = _mean_corner(corners)
+        centred = [[c - m for c, m in zip(corner, centre)] for corner in corners]
+        area = None
+        for here, after in zip(centred, centred[1:] + centred[:1]):
+            (ax, ay, az), (bx, by, bz) = here, after
+            term = (ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
+            area = list(term) if area is None else [a + t for a, t in zip(area, term)]
+        scale = np.maximum(np.maximum(np.abs(area[0]), np.abs(area[1])), np.abs(area[2]))
+        require_nonzero(scale, "hull face")
+        scaled = [a / scale for a in area]
+        length = np.sqrt(scaled[0] * scaled[0] + scaled[1] * scaled[1] + scaled[2] * scaled[2])
+        for axis in range(3):
+            unit[part, axis] = scaled[axis] / length
     return unit
 
 
@@ -239,8 +265,8 @@ def _face_offsets(points, vertex_ids, rows, unit):
     """Plane offsets of the polygons through their centroids, in input units."""
     offset = np.empty(rows.shape[0])
     for part in row_blocks(rows.shape[0], _NUMBERS_PER_ROW):
-        centroid = points[vertex_ids[rows[part]]].mean(axis=1)
-        offset[part] = np.einsum("ij,ij->i", unit[part], centroid)
+        centroid = _mean_corner(_corner_columns(points, vertex_ids[rows[part]]))
+        offset[part] = _dot3(unit[part, 0], unit[part, 1], unit[part, 2], *centroid)
     return offset
 
 
@@ -299,28 +325,35 @@ def _consistent(hull, groups, frame):
     """
     limit = 2 * frame.eps
     X = frame.X[hull.vertex_indices]
+    columns = X[:, 0], X[:, 1], X[:, 2]
+    normals = hull.normals[:, 0], hull.normals[:, 1], hull.normals[:, 2]
     count = X.shape[0]
     us, vs, ws, faces = [], [], [], []
     levels = np.zeros(len(hull.faces))
     for index, rows in groups:
+        k = rows.shape[1]
         for part in row_blocks(rows.shape[0], _NUMBERS_PER_ROW):
-            heights = np.einsum("ijk,ik->ij", X[rows[part]], hull.normals[index[part]])
-            level = heights.mean(axis=1)
-            if np.any(np.abs(heights - level[:, None]) > limit):
+            own = [n[index[part]] for n in normals]
+            heights = [_dot3(*corner, *own) for corner in _corner_columns(X, rows[part])]
+            level = heights[0]
+            for height in heights[1:]:
+                level = level + height
+            level = level / k
+            if any((np.abs(height - level) > limit).any() for height in heights):
                 return False
             levels[index[part]] = level
         us.append(rows.ravel())
-        vs.append(np.roll(rows, -1, axis=1).ravel())
-        ws.append(np.roll(rows, -2, axis=1).ravel())
-        faces.append(np.repeat(index, rows.shape[1]))
+        vs.append(rows[:, np.r_[1:k, 0]].ravel())
+        ws.append(rows[:, np.r_[2:k, 0, 1]].ravel())
+        faces.append(index.repeat(k))
     u, v, w, face = (np.concatenate(x) for x in (us, vs, ws, faces))
     if u.size % 2:
         return False
     # Sorted by undirected edge, a closed surface pairs each half-edge with
     # its reverse in consecutive slots (one sort, no lookups).
-    order = np.argsort(np.minimum(u, v) * count + np.maximum(u, v))
+    order = (np.minimum(u, v) * count + np.maximum(u, v)).argsort()
     first, second = order[0::2], order[1::2]
-    if np.any(u[first] != v[second]) or np.any(v[first] != u[second]):
+    if (u[first] != v[second]).any() or (v[first] != u[second]).any():
         return False
     # At each edge the neighbour's next vertex must lie below (or within
     # the tolerance of) this face's plane, both ways round.
@@ -328,7 +361,7 @@ def _consistent(hull, groups, frame):
         for part in row_blocks(mine.size, _NUMBERS_PER_ROW):
             own = face[mine[part]]
             beyond = w[theirs[part]]
-            above = np.einsum("ij,ij->i", X[beyond], hull.normals[own]) - levels[own]
-            if not np.all(above <= limit):
+            above = _dot3(*(c[beyond] for c in columns), *(n[own] for n in normals)) - levels[own]
+            if not (above <= limit).all():
                 return False
     return True

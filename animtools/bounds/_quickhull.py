@@ -4,19 +4,25 @@ Faces are triangles with neighbour links; one round offers every face's
 farthest outside point, grows the offered points' visible regions
 together, keeps those that cannot interfere and inserts them all at once
 (Parent B.2.10 builds the same hull by gift wrapping, one face at a time).
+:func:`_quickhull_3d`, the builder :func:`~animtools.bounds.convex_hull`
+runs, first tries the incremental hull of ``_ridges``, which needs far
+fewer passes, and keeps this one for dense spheres and for input whose
+visibility decisions it cannot settle.
 """
 
 from typing import NamedTuple
 
 import numpy as np
 
-from .._arrays import row_blocks, vector_norm
+from .._arrays import row_blocks
 from ..errors import DegenerateGeometryError
 from ._faces import _polygons
 from ._grouped import _first_max, _group_starts, _ranges
-from ._hull_frame import _NUMBERS_PER_ROW, _extreme_indices, _plane_normal, _spread
-from ._hull_result import _assemble
+from ._hull_frame import (_NUMBERS_PER_ROW, _extreme_indices, _plane_normal, _plane_products, _spread,
+                          _triangle_planes)
+from ._hull_result import _assemble, _consistent
 from ._planar import _low_dimensional, _quickhull_2d
+from ._ridges import _Inconsistent, _ridge_hull
 
 
 class _Contest(NamedTuple):
@@ -123,75 +129,49 @@ class _Quickhull:
         """
         if self.nF + extra <= self.capacity:
             return None
-        keep = np.flatnonzero(self.alive[:self.nF])
-        capacity = self.capacity
-        if keep.size + extra > capacity * 4 // 5:
-            capacity = max(64, (keep.size + extra) * 5 // 4)
-        renumber = np.full(self.nF, -1, dtype=np.int64)
-        renumber[keep] = np.arange(keep.size)
-        old = {name: getattr(self, name)[keep] for name in self._FIELDS}
-        old["nbr"] = renumber[old["nbr"]]
-        self._allocate(capacity)
+        keep = self.alive[:self.nF].nonzero()[0]
         n = keep.size
+        renumber = np.full(self.nF, -1, dtype=np.int64)
+        renumber[keep] = np.arange(n)
+        old = {name: getattr(self, name) for name in self._FIELDS}
+        if n + extra > self.capacity * 4 // 5:
+            self._allocate(max(64, (n + extra) * 5 // 4))
+        else:
+            # Enough room once the dead faces are gone: squeeze them out in
+            # place (through copies), and clear the slots behind the live ones.
+            old = {name: values[:self.nF].copy() for name, values in old.items()}
+            self.alive[n:self.nF] = False
         for name, values in old.items():
-            getattr(self, name)[:n] = values
+            values.take(keep, axis=0, out=getattr(self, name)[:n])
+        self.nbr[:n] = renumber[self.nbr[:n]]
         self.claim[:n] = -1
         self.nF = n
         return renumber
 
     def _planes(self, ids):
         """Store the planes of faces ``ids`` from their corners."""
-        T = np.take(self.tri, ids, axis=0).T
-        take = np.take
-        ax, bx, cx = take(self.xs, T)
-        ay, by, cy = take(self.ys, T)
-        az, bz, cz = take(self.zs, T)
-        # The cross product of the two edges at the corner opposite the
-        # longest edge: its rounding, relative to the area, is the smallest
-        # of the three choices (a sliver's normal would otherwise tilt by
-        # rounding * long / short edge).
-        abx, aby, abz = bx - ax, by - ay, bz - az
-        bcx, bcy, bcz = cx - bx, cy - by, cz - bz
-        cax, cay, caz = ax - cx, ay - cy, az - cz
-        lab = abx * abx + aby * aby + abz * abz
-        lbc = bcx * bcx + bcy * bcy + bcz * bcz
-        lca = cax * cax + cay * cay + caz * caz
-        at_c = (lab >= lbc) & (lab >= lca)            # ab longest: corner c
-        at_a = ~at_c & (lbc >= lca)                   # bc longest: corner a
-        # Edges leaving the chosen corner, in the face's cyclic order.
-        ux = np.where(at_c, cax, np.where(at_a, abx, bcx))
-        uy = np.where(at_c, cay, np.where(at_a, aby, bcy))
-        uz = np.where(at_c, caz, np.where(at_a, abz, bcz))
-        vx = np.where(at_c, -bcx, np.where(at_a, -cax, -abx))
-        vy = np.where(at_c, -bcy, np.where(at_a, -cay, -aby))
-        vz = np.where(at_c, -bcz, np.where(at_a, -caz, -abz))
-        n = np.stack([uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx], axis=1)
-        length = vector_norm(n)
-        # A face without area gets no plane: it sees nothing and is never
-        # visible, so a region around it fails its check and is widened.
-        n /= np.where(length > 0, length, np.inf)[:, None]
-        nx, ny, nz = n[:, 0], n[:, 1], n[:, 2]
-        self.nx[ids], self.ny[ids], self.nz[ids] = nx, ny, nz
-        self.w[ids] = -(nx * (ax + bx + cx) + ny * (ay + by + cy) + nz * (az + bz + cz)) / 3.0
+        self.nx[ids], self.ny[ids], self.nz[ids], self.w[ids] = _triangle_planes(
+            self.xs, self.ys, self.zs, self.tri[ids].T)
 
     def _distance(self, faces, points):
         """Signed distances of ``points`` above the planes of ``faces`` (pairwise)."""
-        take = np.take
-        d = take(self.nx, faces) * take(self.xs, points)
-        d += take(self.ny, faces) * take(self.ys, points)
-        d += take(self.nz, faces) * take(self.zs, points)
-        d += take(self.w, faces)
+        d = self.nx[faces] * self.xs[points]
+        d += self.ny[faces] * self.ys[points]
+        d += self.nz[faces] * self.zs[points]
+        d += self.w[faces]
         return d
 
     def _store(self, pid, face, dist):
         """Append outside sets (points grouped by face) and pick candidates."""
         if pid.size == 0:
             return
-        order = np.argsort(face, kind="stable")
+        order = face.argsort(kind="stable")
         pid, face, dist = pid[order], face[order], dist[order]
         starts = _group_starts(face)
         faces = face[starts]
-        counts = np.diff(np.append(starts, pid.size))
+        counts = np.empty(starts.size, dtype=np.int64)
+        counts[:-1] = starts[1:] - starts[:-1]
+        counts[-1] = pid.size - starts[-1]
         self._reserve_buffer(pid.size)
         self.buffer[self.used:self.used + pid.size] = pid
         self.pstart[faces] = self.used + starts
@@ -205,7 +185,7 @@ class _Quickhull:
         """Room for ``extra`` more entries in the outside-set buffer, squeezing out dead ones."""
         if self.used + extra <= self.buffer.size:
             return
-        live = np.flatnonzero(self.pcount[:self.nF] > 0)
+        live = (self.pcount[:self.nF] > 0).nonzero()[0]
         counts = self.pcount[live]
         kept = self.buffer[_ranges(self.pstart[live], counts)]
         size = self.buffer.size
@@ -213,7 +193,7 @@ class _Quickhull:
             size *= 2
         self.buffer = np.empty(size, dtype=np.int64)
         self.buffer[:kept.size] = kept
-        self.pstart[live] = np.cumsum(counts) - counts
+        self.pstart[live] = counts.cumsum() - counts
         self.used = kept.size
 
     def assign(self, ids=None, progress=None):
@@ -222,9 +202,10 @@ class _Quickhull:
         ``progress`` (optional) is called as in :meth:`run`, here with the
         points tested so far counting as a tenth of the work.
         """
-        faces = np.flatnonzero(self.alive[:self.nF])
-        normals = np.vstack([self.nx[faces], self.ny[faces], self.nz[faces]])
-        shifts = self.w[faces]
+        faces = self.alive[:self.nF].nonzero()[0]
+        normals = np.empty((faces.size, 3))
+        normals[:, 0], normals[:, 1], normals[:, 2] = self.nx[faces], self.ny[faces], self.nz[faces]
+        shifts = self.w[faces][:, None]
         total = self.count if ids is None else ids.size
         out_p, out_f, out_d = [], [], []
         for number, rows in enumerate(row_blocks(total, _NUMBERS_PER_ROW)):
@@ -236,12 +217,13 @@ class _Quickhull:
             else:
                 block_ids = ids[rows]
                 block = self.X[block_ids]
-            dist = block @ normals
+            # (faces, points): the reductions then run along contiguous rows.
+            dist = _plane_products(normals, block)
             dist += shifts
-            best = np.max(dist, axis=1)
-            keep = np.flatnonzero(best > self.eps)
+            best = dist.max(axis=0)
+            keep = (best > self.eps).nonzero()[0]
             if keep.size:
-                which = np.argmax(dist[keep], axis=1)
+                which = dist[:, keep].argmax(axis=0)
                 out_p.append(block_ids[keep])
                 out_f.append(faces[which])
                 out_d.append(best[keep])
@@ -291,19 +273,23 @@ class _Quickhull:
         region and next to ours, so a candidate with a higher-priority
         neighbour cannot win: only local maxima search their regions.
         """
-        active = np.flatnonzero(self.pcount[:self.nF] > 0)
+        active = (self.pcount[:self.nF] > 0).nonzero()[0]
         count = active.size
         tries = self.tries[active]
         # A region that failed its check is regrown with a laxer threshold:
         # faces within the tolerance of the point join it.
-        threshold = np.where(tries == 0, self.eps, np.where(tries == 1, 0.0, -self.eps))
+        threshold = np.full(count, self.eps)
+        if tries.any():
+            threshold[tries == 1] = 0.0
+            threshold[tries >= 2] = -self.eps
         priority = self.rng.permutation(count) + 1
         slot_of_priority = np.empty(count + 1, dtype=np.int64)
         slot_of_priority[priority] = np.arange(count)
         base = np.int64(self.round) << np.int64(32)
         face_priority = np.zeros(self.nF, dtype=np.int64)
         face_priority[active] = priority
-        winning = priority > np.max(np.take(face_priority, self.nbr[active]), axis=1)
+        around = face_priority[self.nbr[active]]
+        winning = (priority > around[:, 0]) & (priority > around[:, 1]) & (priority > around[:, 2])
         return _Contest(active, self.cand[active], threshold, priority, slot_of_priority,
                         base, base + priority, winning)
 
@@ -312,7 +298,7 @@ class _Quickhull:
 
         Returns the (candidate slot, face) pairs claimed, losers included.
         """
-        slot = np.flatnonzero(contest.winning)
+        slot = contest.winning.nonzero()[0]
         face = contest.active[slot]
         self.claim[face] = contest.key[slot]
         region_slots, region_faces = [slot], [face]
@@ -329,14 +315,14 @@ class _Quickhull:
         Where two candidates reach the same face, the lower priority loses
         the round (its region would overlap the higher one's).
         """
-        take, claim, winning = np.take, self.claim, contest.winning
-        slot = np.repeat(slot, 3)
-        face = take(self.nbr, face, axis=0).ravel()
-        key = take(contest.key, slot)
-        held = take(claim, face)
-        fresh = held != key
+        claim, winning = self.claim, contest.winning
+        slot = slot.repeat(3)
+        face = self.nbr[face].ravel()
+        key = contest.key[slot]
+        held = claim[face]
+        fresh = (held != key).nonzero()[0]
         slot, face, key, held = slot[fresh], face[fresh], key[fresh], held[fresh]
-        visible = self._distance(face, take(contest.apex, slot)) > take(contest.threshold, slot)
+        visible = (self._distance(face, contest.apex[slot]) > contest.threshold[slot]).nonzero()[0]
         slot, face, key, held = slot[visible], face[visible], key[visible], held[visible]
         this_round = held >= contest.base
         lost = this_round & (held > key)
@@ -346,25 +332,25 @@ class _Quickhull:
         stays = ~lost
         slot, face, key = slot[stays], face[stays], key[stays]
         np.maximum.at(claim, face, key)
-        won = take(claim, face) == key
+        won = claim[face] == key
         winning[slot[~won]] = False
         slot, face = slot[won], face[won]
         # One entry per face (after the claims each face has one owner).
         entries = np.arange(face.size)
         self.scratch[face] = entries
-        single = take(self.scratch, face) == entries
+        single = self.scratch[face] == entries
         slot, face = slot[single], face[single]
-        alive = take(winning, slot)
+        alive = winning[slot]
         return slot[alive], face[alive]
 
     def _separate(self, contest, region_slot, region_face):
         """The winners' regions; of two regions that touch (share an edge), only the higher stays."""
-        take, winning = np.take, contest.winning
-        live = take(winning, region_slot)
+        winning = contest.winning
+        live = winning[region_slot]
         region_slot, region_face = region_slot[live], region_face[live]
-        neighbours = take(self.nbr, region_face, axis=0)
-        neighbour_claims = take(self.claim, neighbours)
-        other = (neighbour_claims >= contest.base) & (neighbour_claims != take(contest.key, region_slot)[:, None])
+        neighbours = self.nbr[region_face]
+        neighbour_claims = self.claim[neighbours]
+        other = (neighbour_claims >= contest.base) & (neighbour_claims != contest.key[region_slot][:, None])
         if other.any():
             row, col = np.nonzero(other)
             mine = region_slot[row]
@@ -372,7 +358,7 @@ class _Quickhull:
             both = winning[theirs]
             mine, theirs = mine[both], theirs[both]
             winning[np.where(contest.priority[mine] < contest.priority[theirs], mine, theirs)] = False
-            live = take(winning, region_slot)
+            live = winning[region_slot]
             region_slot, region_face = region_slot[live], region_face[live]
             neighbours = neighbours[live]
             neighbour_claims = neighbour_claims[live]
@@ -380,9 +366,9 @@ class _Quickhull:
 
     def _horizon(self, contest, regions):
         """The region edges whose far side is not in the region, and the regions' corners."""
-        across = regions.neighbour_claims != np.take(contest.key, regions.slot)[:, None]
-        row, col = np.nonzero(across)
-        corners = np.take(self.tri, regions.face, axis=0)
+        across = regions.neighbour_claims != contest.key[regions.slot][:, None]
+        row, col = across.nonzero()
+        corners = self.tri[regions.face]
         horizon = _Horizon(slot=regions.slot[row], inner=regions.face[row], start=corners[row, col],
                            end=corners[row, (col + 1) % 3], beyond=regions.neighbours[row, col])
         return horizon, corners
@@ -398,10 +384,8 @@ class _Quickhull:
         count, candidates = self.count, contest.active.size
         region_faces = np.bincount(regions.slot, minlength=candidates)
         horizon_edges = np.bincount(horizon.slot, minlength=candidates)
-        corner_keys = np.unique(np.repeat(regions.slot, 3) * count + corners.ravel())
-        region_vertices = np.bincount(corner_keys // count, minlength=candidates)
-        start_keys = np.unique(horizon.slot * count + horizon.start)
-        simple = np.bincount(start_keys // count, minlength=candidates) == horizon_edges
+        region_vertices = _distinct_per_group(regions.slot.repeat(3), corners.ravel(), count, candidates)
+        simple = _distinct_per_group(horizon.slot, horizon.start, count, candidates) == horizon_edges
         disk = (2 * region_vertices - region_faces - horizon_edges == 2) & simple & (horizon_edges >= 3)
         winning = contest.winning
         failed = winning & ~disk
@@ -418,7 +402,7 @@ class _Quickhull:
         """Count a failed region check against ``faces``; a third failure gives up."""
         tries = self.tries[faces] + 1
         self.tries[faces] = tries
-        if np.any(tries >= 3):
+        if (tries >= 3).any():
             # Three thresholds failed: rounding cannot tell which faces the
             # point sees at this tolerance (the caller retries with a larger
             # one rather than lose a point that may be outside).
@@ -427,7 +411,7 @@ class _Quickhull:
 
     def _insert(self, contest, horizon, regions):
         """Replace each region by the cone from its apex to its horizon."""
-        order = np.argsort(horizon.slot, kind="stable")
+        order = horizon.slot.argsort(kind="stable")
         horizon = _Horizon(*(field[order] for field in horizon))
         new = self._add_cones(contest.apex, horizon)
         self.alive[regions.face] = False
@@ -441,27 +425,30 @@ class _Quickhull:
         """
         count = self.count
         slot, start, end, beyond = horizon.slot, horizon.start, horizon.end, horizon.beyond
-        new = self.nF + np.arange(slot.size)
-        self.tri[new, 0] = start
-        self.tri[new, 1] = end
-        self.tri[new, 2] = apex[slot]
-        self.nbr[new, 0] = beyond
-        back = np.argmax(self.nbr[beyond] == horizon.inner[:, None], axis=1)
+        first, last = self.nF, self.nF + slot.size
+        new = np.arange(first, last)
+        tri, nbr = self.tri[first:last], self.nbr[first:last]
+        tri[:, 0], tri[:, 1], tri[:, 2] = start, end, apex[slot]
+        nbr[:, 0] = beyond
+        # The slot of the deleted face in each face beyond the horizon.
+        across = self.nbr[beyond]
+        back = np.where(across[:, 0] == horizon.inner, 0, np.where(across[:, 1] == horizon.inner, 1, 2))
         self.nbr[beyond, back] = new
-        # Within a cone, the face after an edge starts where the edge ends.
+        # Within a cone, the face after an edge starts where the edge ends;
+        # the horizon is a simple loop, so the face before is its inverse.
         start_keys = slot * count + start
-        by_start = np.argsort(start_keys)
-        self.nbr[new, 1] = new[by_start[np.searchsorted(start_keys[by_start], slot * count + end)]]
-        end_keys = slot * count + end
-        by_end = np.argsort(end_keys)
-        self.nbr[new, 2] = new[by_end[np.searchsorted(end_keys[by_end], start_keys)]]
-        self.alive[new] = True
-        self.cand[new] = -1
-        self.pcount[new] = 0
-        self.tries[new] = 0
-        self.claim[new] = -1
-        self.nF += slot.size
-        self._planes(new)
+        by_start = start_keys.argsort()
+        after = by_start[start_keys[by_start].searchsorted(slot * count + end)]
+        nbr[:, 1] = new[after]
+        nbr[after, 2] = new
+        self.alive[first:last] = True
+        self.cand[first:last] = -1
+        self.pcount[first:last] = 0
+        self.tries[first:last] = 0
+        self.claim[first:last] = -1
+        self.nF = last
+        self.nx[first:last], self.ny[first:last], self.nz[first:last], self.w[first:last] = _triangle_planes(
+            self.xs, self.ys, self.zs, tri.T)
         return new
 
     def _pass_outside_sets(self, contest, horizon, regions, new):
@@ -472,10 +459,10 @@ class _Quickhull:
         """
         counts = self.pcount[regions.face]
         pid = self.buffer[_ranges(self.pstart[regions.face], counts)]
-        owner = np.repeat(regions.slot, counts)
+        owner = regions.slot.repeat(counts)
         self.pcount[regions.face] = 0
         self.cand[regions.face] = -1
-        mine = pid != np.take(contest.apex, owner)
+        mine = (pid != contest.apex[owner]).nonzero()[0]
         pid, owner = pid[mine], owner[mine]
         if pid.size == 0:
             return
@@ -483,25 +470,45 @@ class _Quickhull:
         starts = _group_starts(horizon.slot)
         first_new[horizon.slot[starts]] = new[starts]
         cone = np.bincount(horizon.slot, minlength=contest.active.size)
-        fan = np.take(cone, owner)
-        pair_face = _ranges(np.take(first_new, owner), fan)
-        pair_point = np.repeat(pid, fan)
-        dist = self._distance(pair_face, pair_point)
-        point_starts = np.cumsum(fan) - fan
+        fan = cone[owner]
+        pair_face = _ranges(first_new[owner], fan)
+        # Each point's coordinates gathered once and repeated over its fan
+        # (the same numbers as gathering them per pair, read in order).
+        dist = self.nx[pair_face] * self.xs[pid].repeat(fan)
+        dist += self.ny[pair_face] * self.ys[pid].repeat(fan)
+        dist += self.nz[pair_face] * self.zs[pid].repeat(fan)
+        dist += self.w[pair_face]
+        point_starts = fan.cumsum() - fan
         first, best = _first_max(dist, point_starts)
         keep = best > self.eps
         self._store(pid[keep], pair_face[first][keep], best[keep])
 
     def triangles(self):
         """The live faces (f, 3) and their neighbour links (f, 3), renumbered from 0."""
-        live = np.flatnonzero(self.alive[:self.nF])
+        live = self.alive[:self.nF].nonzero()[0]
         renumber = np.full(self.nF, -1, dtype=np.int64)
         renumber[live] = np.arange(live.size)
         return self.tri[live], renumber[self.nbr[live]]
 
 
+def _distinct_per_group(group, values, span, groups):
+    """Number of distinct ``values`` (each < ``span``) in every group 0 .. groups - 1."""
+    keys = group * span + values
+    keys.sort()
+    first = np.empty(keys.size, dtype=bool)
+    first[:1] = True
+    np.not_equal(keys[1:], keys[:-1], out=first[1:])
+    return np.bincount(keys[first] // span, minlength=groups)
+
+
 def _quickhull_3d(array, frame, progress=None):
-    """The quickhull builder for ``_escalating``: a checked-ready hull and its face groups."""
+    """The quickhull builder for ``_escalating``: a checked-ready hull and its face groups.
+
+    The ridge-parallel incremental hull (``_ridges``) is tried first; it
+    gives a hull already checked, or leaves the input to the quickhull when
+    more than :data:`_RIDGE_POINTS` points lie outside the hull of the
+    extreme points or its decisions are inconsistent.
+    """
     X, eps = frame.X, frame.eps
     extremes = _extreme_indices(X)
     dimension, simplex = _spread(X, eps, extremes)
@@ -509,7 +516,12 @@ def _quickhull_3d(array, frame, progress=None):
         return _low_dimensional(array, frame, dimension, simplex, _quickhull_2d)
     # Visibility is decided at the (finer) build tolerance, coplanarity at
     # the requested one: see _hull._escalating.
-    hull = _Quickhull(X, eps if frame.build_eps is None else frame.build_eps, simplex)
+    build_eps = eps if frame.build_eps is None else frame.build_eps
+    progress = _never_back(progress)
+    hull = _checked_ridge_hull(array, frame, build_eps, simplex, extremes, progress)
+    if hull is not None:
+        return hull
+    hull = _Quickhull(X, build_eps, simplex)
     # The hull of the extreme points first: one pass over all points then
     # drops every point inside it, most of a solid cloud.
     others = np.setdiff1d(extremes, simplex)
@@ -523,3 +535,38 @@ def _quickhull_3d(array, frame, progress=None):
     vertex_ids, rings = _polygons(X, tri, nbr, eps)
     del tri, nbr
     return _assemble(array, frame, 3, vertex_ids, rings, with_groups=True)
+
+
+# Up to this many points outside the extremes' hull the ridge-parallel
+# incremental hull builds the hull: it needs a few dozen numpy passes where
+# the quickhull needs hundreds.  But every triangle keeps all the points
+# its plane has below them (some 80 per point of a sphere over the whole
+# build, against the quickhull's one set per point), so past this the
+# quickhull is as fast and needs a tenth of the memory.
+_RIDGE_POINTS = 50_000
+
+
+def _checked_ridge_hull(array, frame, build_eps, simplex, extremes, progress):
+    """The hull by ``_ridges``, if its decisions are consistent and the result planar and convex; else None."""
+    try:
+        built = _ridge_hull(frame.X, build_eps, simplex, extremes, _RIDGE_POINTS, progress)
+        if built is None:
+            return None
+        vertex_ids, rings = _polygons(frame.X, *built, frame.eps)
+    except (_Inconsistent, DegenerateGeometryError):
+        return None
+    hull, groups = _assemble(array, frame, 3, vertex_ids, rings, with_groups=True)
+    return hull if _consistent(hull, groups, frame) else None
+
+
+def _never_back(progress):
+    """``progress`` that never reports less done than it already has (the quickhull may restart the count)."""
+    if progress is None:
+        return None
+    reached = [0]
+
+    def forward(done, total):
+        reached[0] = max(reached[0], done)
+        return progress(reached[0], total)
+
+    return forward

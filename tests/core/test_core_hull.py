@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from scipy.spatial import ConvexHull as QhullHull
 from scipy.spatial.transform import Rotation
 
-from animtools.bounds import _giftwrap, _hull_frame, _quickhull
+from animtools.bounds import _giftwrap, _hull_frame, _quickhull, _ridges
 from animtools.bounds import _hull as H
 from animtools.errors import DegenerateGeometryError, InvalidInputError
 
@@ -783,3 +783,120 @@ def test_the_quickhull_keeps_little_slack_in_its_face_arrays():
     live = np.count_nonzero(quick.alive[:quick.nF])
     assert live == 2 * 5000 - 4
     assert quick.capacity <= 1.6 * live
+
+
+# ---------------------------------------------------------------------------
+# the two builders of convex_hull: the ridge-parallel incremental hull and
+# the quickhull it falls back to
+
+
+def dented_head(segments=24, rings=15):
+    """A low-poly head-like mesh: a UV sphere with bumps and dents, subdivided once, in float32.
+
+    Like a game mesh: most points inside the hull or on its flat parts.
+    """
+    theta = np.linspace(0.0, np.pi, rings + 1)[1:-1]
+    phi = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    grid = np.stack([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)], axis=-1)
+    radius = 1.0 + 0.3 * np.sin(3 * p) * np.sin(2 * t) - 0.2 * np.exp(-((p - 1.0) ** 2 + (t - 1.2) ** 2) * 8)
+    body = grid * radius[..., None]
+    # One subdivision: edge midpoints and quad centres (on the coarse faces).
+    around = np.roll(body, -1, axis=1)
+    below = body[1:]
+    points = [body.reshape(-1, 3), ((body + around) / 2).reshape(-1, 3), ((body[:-1] + below) / 2).reshape(-1, 3),
+              ((body[:-1] + around[:-1] + below + np.roll(below, -1, axis=1)) / 4).reshape(-1, 3),
+              [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]]
+    return np.vstack(points).astype(np.float32).astype(np.float64)
+
+
+def quickhull_only(monkeypatch):
+    """Make convex_hull skip the incremental builder (as for more than _RIDGE_POINTS outside points)."""
+    monkeypatch.setattr(_quickhull, "_RIDGE_POINTS", -1)
+
+
+@pytest.mark.parametrize("name", ["head", "head at 1e-6", "cube grid", "cylinder f32", "duplicates", "ball"])
+def test_the_incremental_builder_gives_the_quickhulls_hull(name, monkeypatch):
+    rng = np.random.default_rng(21)
+    tolerance = None
+    if name.startswith("head"):
+        points = dented_head()
+        tolerance = 1e-6 if name.endswith("1e-6") else None
+    elif name == "cube grid":
+        points = np.vstack([cube_surface_grid(9), rng.random((500, 3))])
+    elif name == "cylinder f32":
+        points = (cylinder(48) @ Rotation.from_euler("xyz", [0.3, 1.1, -0.7]).as_matrix().T).astype(np.float32)
+        points, tolerance = points.astype(np.float64), 1e-6
+    elif name == "duplicates":
+        points = np.repeat(sphere_cloud(rng, 400), 3, axis=0)[rng.permutation(1200)]
+    else:
+        points = ball_cloud(rng, 5000)
+    fast = H.convex_hull(points, tolerance=tolerance)
+    quickhull_only(monkeypatch)
+    reference = H.convex_hull(points, tolerance=tolerance)
+    assert_same_hull(fast, reference)
+    np.testing.assert_allclose(fast.normals[np.lexsort(fast.normals.T)], reference.normals[np.lexsort(reference.normals.T)],
+                               rtol=0, atol=1e-12)
+    if tolerance is None:
+        assert set(fast.vertex_indices.tolist()) <= first_occurrences(points)
+        assert coordinates(points, fast.vertex_indices) == coordinates(points, QhullHull(points).vertices)
+        assert_valid_solid(fast, points, margin=False)
+    else:
+        # Merged at a float32 tolerance a polygon's corner may turn back
+        # within it: planar and convex at every edge is what holds.
+        assert_convex_and_containing(fast, points)
+
+
+def test_a_mesh_is_hulled_by_the_incremental_builder_without_the_quickhull(monkeypatch):
+    points = dented_head()
+
+    def no_quickhull(*args, **kwargs):
+        raise AssertionError("a small mesh must not need the quickhull")
+
+    monkeypatch.setattr(_quickhull, "_Quickhull", no_quickhull)
+    hull = H.convex_hull(points)
+    assert set(hull.vertex_indices.tolist()) == set(QhullHull(points).vertices.tolist())
+    assert_valid_solid(hull, points, margin=False)
+
+
+def test_inconsistent_incremental_decisions_fall_back_to_the_quickhull(monkeypatch):
+    points = sphere_cloud(np.random.default_rng(22), 3000)
+    reference = H.convex_hull(points)
+
+    def inconsistent(self):
+        raise _ridges._Inconsistent("a point's visible triangles do not form a disk")
+
+    monkeypatch.setattr(_ridges._RidgeHull, "_check_disks", inconsistent)
+    calls = []
+    hull = H.convex_hull(points, progress=lambda done, total: calls.append(done))
+    assert_same_hull(hull, reference)
+    # The restart in the quickhull does not report less done than before.
+    assert calls == sorted(calls) and calls[-1] == 3000
+
+
+def test_the_incremental_order_depends_on_the_coordinates_and_keeps_duplicates_in_order():
+    rng = np.random.default_rng(23)
+    points = rng.normal(size=(50, 3))
+    points[[10, 30, 40]] = points[5]
+    points[7] = -0.0
+    points[8] = 0.0
+    order = _ridges._insertion_order(points)
+    assert sorted(order.tolist()) == list(range(50))
+    position = np.argsort(order)
+    assert position[5] < position[10] < position[30] < position[40]
+    assert position[7] < position[8]                  # -0.0 equals 0.0: input order
+    # The same coordinates come in the same order whatever the input order.
+    shuffled = points[rng.permutation(50)]
+    again = _ridges._insertion_order(shuffled)
+    assert [tuple(p) for p in points[order]] == [tuple(p) for p in shuffled[again]]
+
+
+def test_gift_wrapping_refuses_at_once_when_its_budget_is_below_four_faces(monkeypatch):
+    monkeypatch.setattr(_giftwrap, "GIFT_WRAP_WORK_LIMIT", 30)
+
+    def never(*args):
+        raise AssertionError("the wrap must not start")
+
+    monkeypatch.setattr(_giftwrap, "_highest_triangle", never)
+    with pytest.raises(InvalidInputError, match="use convex_hull"):
+        H.gift_wrap_hull(np.random.default_rng(24).normal(size=(10, 3)))
