@@ -130,16 +130,26 @@ def inserted_frames(record):
     return frames
 
 
+def _declared_setting(name):
+    """The keyword arguments ``name`` is declared with in ``_properties`` (description, soft limits)."""
+    for mixin in (_properties.TCBProperties, _properties.EaseProperties):
+        if name in mixin.__annotations__:
+            return mixin.__annotations__[name].keywords
+    raise KeyError(name)
+
+
 def store(record, settings, inserted):
     """Keep ``settings`` (a :class:`KeySettings`) and the ``inserted`` frames in the record's arrays."""
     record[_FRAME] = np.ascontiguousarray(settings.frames, dtype=np.float64)
     record[_INDEX] = np.ascontiguousarray(settings.indices, dtype=np.int32)
     for name in PARAMETERS:
         record[array_name(name)] = np.ascontiguousarray(settings.values[name], dtype=np.float64)
-        # The panel's sliders draw these arrays: give them the settings' own limits and tooltip.
-        rna = ANIMTOOLS_PG_tcb_key.bl_rna.properties[name]
+        # The panel's sliders draw these arrays: give them the settings' own limits and tooltip,
+        # read from their one declaration (a registered class's RNA is gone after a disable).
+        declared = _declared_setting(name)
         record.id_properties_ui(array_name(name)).update(
-            description=rna.description, soft_min=rna.soft_min, soft_max=rna.soft_max, precision=3)
+            description=declared["description"], soft_min=declared["soft_min"], soft_max=declared["soft_max"],
+            precision=3)
     record[_INSERTED] = np.ascontiguousarray(inserted, dtype=np.float64)
     # Settings of an old file live on in the arrays now; two copies could disagree.
     if len(record.keys):
@@ -150,7 +160,7 @@ def store(record, settings, inserted):
 
 def parameter_label(parameter):
     """The setting's name as its slider shows it ("Ease To")."""
-    return ANIMTOOLS_PG_tcb_key.bl_rna.properties[parameter].name
+    return _declared_setting(parameter)["name"]
 
 
 def set_key_value(record, position, name, value):
