@@ -18,70 +18,14 @@ Animated noise for bakes: vertex displacement and transform wobble (B.6)
 ``check_number``, ``displacements``, ``transform_noise``, ``channel_offsets``
 """
 
-from ._noise import (
-    BOOK_PERMUTATION,
-    catmull_rom_weights,
-    DEFAULT_SEED,
-    field,
-    fractal,
-    fractal_octaves,
-    loop_time_periods,
-    noise,
-    NoiseField,
-    release,
-    SPLINE_BOUND,
-    TABMASK,
-    TABSIZE,
-    turbulence,
-    turbulence_octaves,
-    vector_noise,
-)
-from ._random_numbers import (
-    integer_seed,
-    MODULUS,
-    RandomNumbers,
-    string_seed,
-)
-from ._animation import (
-    MODES,
-    DIRECTIONS,
-    MAX_OCTAVES,
-    RANGES,
-    NoiseSettings,
-    check_number,
-    displacements,
-    transform_noise,
-    channel_offsets,
-)
+# Each private module lists its public names in its __all__; the package re-exports them.
+from . import _noise, _random_numbers, _animation
+from ._noise import *  # noqa: F403
+from ._random_numbers import *  # noqa: F403
+from ._animation import *  # noqa: F403
 
 __all__ = [
-    "BOOK_PERMUTATION",
-    "catmull_rom_weights",
-    "DEFAULT_SEED",
-    "field",
-    "fractal",
-    "fractal_octaves",
-    "loop_time_periods",
-    "noise",
-    "NoiseField",
-    "release",
-    "SPLINE_BOUND",
-    "TABMASK",
-    "TABSIZE",
-    "turbulence",
-    "turbulence_octaves",
-    "vector_noise",
-    "integer_seed",
-    "MODULUS",
-    "RandomNumbers",
-    "string_seed",
-    "MODES",
-    "DIRECTIONS",
-    "MAX_OCTAVES",
-    "RANGES",
-    "NoiseSettings",
-    "check_number",
-    "displacements",
-    "transform_noise",
-    "channel_offsets",
+    *_noise.__all__,
+    *_random_numbers.__all__,
+    *_animation.__all__,
 ]
