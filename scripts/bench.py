@@ -266,6 +266,130 @@ case("convex hull, 1e6 points in a cube", "scipy Qhull (vertex-set diff)")(hull_
 case("convex hull, 1e5 points on a sphere", "scipy Qhull (vertex-set diff)")(hull_case("sphere"))
 
 
+def scan_stand_in(count=50_000, seed=0):
+    """A bunny-like scan (the Stanford bunny is not bundled): a closed surface of ``count`` points.
+
+    Fibonacci-sphere directions pushed out by smooth bumps and dents (a sum
+    of 24 plane waves over the direction) and 0.2 % scanner noise, scaled
+    to a bunny's size, moved off the origin and rounded to float32 like a
+    PLY file's coordinates.
+    """
+    i = np.arange(count) + 0.5
+    z = 1 - 2 * i / count
+    r = np.sqrt(1 - z * z)
+    phi = np.pi * (1 + 5 ** 0.5) * i
+    directions = np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
+    rng = np.random.default_rng(seed)
+    waves = rng.normal(size=(24, 3))
+    waves *= (rng.uniform(1.0, 5.0, 24) / np.linalg.norm(waves, axis=1))[:, None]
+    phases = rng.uniform(0, 2 * np.pi, 24)
+    weights = rng.normal(size=24) / np.sqrt(24) * 0.25
+    radius = 1.0 + np.sin(directions @ waves.T + phases) @ weights + 0.002 * rng.normal(size=count)
+    points = directions * radius[:, None] * np.array([0.08, 0.075, 0.065]) + np.array([-0.02, 0.11, 0.0])
+    return points.astype(np.float32).astype(np.float64)
+
+
+def low_poly_head(segments=26, rings=15):
+    """A game-style head mesh in numpy: a UV sphere with bumps and a dent, subdivided once, float32.
+
+    26 x 15 gives 1,406 vertices of which Qhull keeps 176 (Suzanne keeps 66
+    of 507): most vertices lie inside the hull or on its flat parts.
+    """
+    theta = np.linspace(0.0, np.pi, rings + 1)[1:-1]
+    phi = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    grid = np.stack([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)], axis=-1)
+    radius = 1.0 + 0.3 * np.sin(3 * p) * np.sin(2 * t) - 0.2 * np.exp(-((p - 1.0) ** 2 + (t - 1.2) ** 2) * 8)
+    body = grid * radius[..., None]
+    around = np.roll(body, -1, axis=1)
+    below = body[1:]
+    points = [body.reshape(-1, 3), ((body + around) / 2).reshape(-1, 3), ((body[:-1] + below) / 2).reshape(-1, 3),
+              ((body[:-1] + around[:-1] + below + np.roll(below, -1, axis=1)) / 4).reshape(-1, 3),
+              [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]]
+    return np.vstack(points).astype(np.float32).astype(np.float64)
+
+
+def qhull_against(points, compare=compare_vertex_sets):
+    """convex_hull beside scipy's Qhull on ``points``, compared by vertex indices."""
+    from scipy.spatial import ConvexHull as Qhull
+
+    from animtools import bounds
+
+    return (lambda: bounds.convex_hull(points)), (lambda: Qhull(points).vertices), compare
+
+
+@case("convex hull, 50k-point scan stand-in", "scipy Qhull (vertex-set diff)")
+def bench_hull_scan(scale):
+    return qhull_against(scan_stand_in(int(50_000 * scale)))
+
+
+@case("convex hull, 1.4k-vertex low-poly head", "scipy Qhull (vertex-set diff)")
+def bench_hull_head(scale):
+    return qhull_against(low_poly_head(max(int(26 * scale ** 0.5), 6), max(int(15 * scale ** 0.5), 4)))
+
+
+@case("convex hull, Suzanne subdivided once", "scipy Qhull (vertex-set diff)")
+def bench_hull_suzanne(scale):
+    if mathutils_or_none() is None:
+        return None
+    return qhull_against(suzanne(subdivisions=1))
+
+
+@case("convex hull, 5k nearly coplanar points", "scipy Qhull (vertex-set diff)")
+def bench_hull_nearly_coplanar(scale):
+    rng = np.random.default_rng(2)
+    count = int(5_000 * scale)
+    # A unit square 1e-6 thick, turned and moved off the origin.
+    flat = np.column_stack([rng.uniform(-1, 1, (count, 2)), 1e-6 * rng.uniform(-1, 1, count)])
+    turn, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    return qhull_against(flat @ turn.T + np.array([0.3, -2.0, 1.0]))
+
+
+@case("convex hull, 50k points, 5 copies each", "scipy Qhull (vertex-coordinate diff)")
+def bench_hull_duplicated(scale):
+    rng = np.random.default_rng(3)
+    count = max(int(10_000 * scale), 8)
+    distinct = rng.normal(size=(count, 3))
+    distinct /= np.linalg.norm(distinct, axis=1)[:, None]
+    distinct[: count // 2] *= rng.random((count // 2, 1)) ** (1 / 3)   # half a ball, half its sphere
+    points = np.repeat(distinct, 5, axis=0)[rng.permutation(5 * count)]
+
+    def compare(ours, theirs):
+        # Qhull keeps any copy of a point; ours is the first: compare coordinates.
+        return float(len(set(map(tuple, points[ours.vertex_indices])) ^ set(map(tuple, points[theirs]))))
+
+    return qhull_against(points, compare)
+
+
+@case("convex hull, 8k-vertex mesh", "target Qhull's time + 5 ms")
+def bench_hull_mesh_target(scale):
+    from scipy.spatial import ConvexHull as Qhull
+
+    from animtools import bounds
+
+    points = low_poly_head(max(int(60 * scale ** 0.5), 6), max(int(35 * scale ** 0.5), 4))
+    qhull_seconds, _ = best_time(lambda: Qhull(points), 5)
+    return (lambda: bounds.convex_hull(points)), qhull_seconds + 0.005, None
+
+
+@case("gift_wrap_hull refuses 20k hull points", "target 3 s (refused, naming convex_hull)")
+def bench_gift_wrap_refusal(scale):
+    from animtools import bounds
+    from animtools.errors import InvalidInputError
+
+    points = np.random.default_rng(20).normal(size=(int(20_000 * scale), 3))
+    points /= np.linalg.norm(points, axis=1)[:, None]
+
+    def ours():
+        try:
+            bounds.gift_wrap_hull(points)
+        except InvalidInputError as exc:
+            return np.array([float("convex_hull" in str(exc))])
+        return np.array([0.0])
+
+    return ours, 3.0, None
+
+
 @case("convex hull, 1e6 cube points vs bmesh", "bmesh.ops.convex_hull (hull vertex count diff)")
 def bench_hull_bmesh(scale):
     if mathutils_or_none() is None:
