@@ -21,6 +21,11 @@ Kochanek-Bartels (tension, continuity, bias) splines of rotation keys
 ---------------------------------------------------------------------
 ``QuaternionTCB``, ``exp``, ``log``
 
+Rotation splines written as per-channel F-curve keys, in every rotation mode
+---------------------------------------------------------------------------
+``channel_rotations``, ``fit_rotation_keys``, ``ROTATION_MODES``,
+``rotation_channels``, ``RotationKeys``
+
 Arc length by Gauss-Legendre quadrature (B.8.1) and retiming by distance
 ------------------------------------------------------------------------
 ``ArcLengthTable``, ``gauss_legendre``, ``integrate``, ``retime``,
@@ -37,10 +42,11 @@ Motion along spline paths: travel at a chosen speed, orientations along the tang
 """
 
 # Each private module lists its public names in its __all__; the package re-exports them.
-from . import _splines, _tcb, _quaternion_splines, _arclength, _easing, _paths
+from . import _splines, _tcb, _quaternion_splines, _rotation_keys, _arclength, _easing, _paths
 from ._splines import *  # noqa: F403
 from ._tcb import *  # noqa: F403
 from ._quaternion_splines import *  # noqa: F403
+from ._rotation_keys import *  # noqa: F403
 from ._arclength import *  # noqa: F403
 from ._easing import *  # noqa: F403
 from ._paths import *  # noqa: F403
@@ -49,6 +55,7 @@ __all__ = [
     *_splines.__all__,
     *_tcb.__all__,
     *_quaternion_splines.__all__,
+    *_rotation_keys.__all__,
     *_arclength.__all__,
     *_easing.__all__,
     *_paths.__all__,

@@ -24,7 +24,9 @@ __all__ = [
     "conjugate",
     "dot",
     "double",
+    "EULER_ORDERS",
     "from_axis_angle",
+    "from_euler",
     "from_matrix",
     "hemisphere_of",
     "inverse",
@@ -35,6 +37,7 @@ __all__ = [
     "same_rotation",
     "slerp",
     "to_axis_angle",
+    "to_euler",
     "to_matrix",
     "turn",
 ]
@@ -42,6 +45,9 @@ __all__ = [
 IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 """The multiplicative identity ``[1, (0, 0, 0)]`` of Eq. B.49 (read-only)."""
 IDENTITY.setflags(write=False)
+
+EULER_ORDERS = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
+"""Euler orders, written in the order the three rotations are applied (Blender's rotation modes)."""
 
 # Below this angle slerp's sin(t*omega)/sin(omega) weights are replaced by
 # normalised lerp: the two agree to O(omega^3), far below float64 resolution,
@@ -847,3 +853,107 @@ def turn(
     if long_way:
         end, angle = -end, 2.0 * np.pi - angle
     return slerp(start, end, t, shortest_path=False), angle
+
+
+def _euler_axes(order):
+    if order not in EULER_ORDERS:
+        raise InvalidInputError(f"order must be one of {', '.join(EULER_ORDERS)}, got {describe(order)}")
+    i, j, k = ("xyz".index(axis) for axis in order)
+    # +1 when (i, j, k) is a cyclic turn of (x, y, z): the sign pattern of the matrix entries.
+    parity = 1.0 if (j - i) % 3 == 1 else -1.0
+    return i, j, k, parity
+
+
+def from_euler(angles: npt.ArrayLike, order: str = "xyz") -> np.ndarray:
+    """Unit quaternion of Euler angles applied about fixed axes in ``order`` (Eq. B.57 composed by Eq. B.45).
+
+    ``order="xyz"`` rotates by ``angles[0]`` about x, then by ``angles[1]``
+    about the fixed y axis, then by ``angles[2]`` about fixed z:
+    ``q = q_z q_y q_x``, the matrix ``R_z R_y R_x``.  This is Blender's
+    rotation mode of the same name (``'XYZ'``) and scipy's lower-case
+    (extrinsic) sequences.  The angles are listed in the order of ``order``'s
+    letters, so ``angles[0]`` is always the first rotation applied.
+
+    Parameters
+    ----------
+    angles : (..., 3) array_like
+        Angles in radians, right handed.
+    order : {'xyz', 'xzy', 'yxz', 'yzx', 'zxy', 'zyx'}, optional
+        The axes in the order the rotations are applied.
+
+    Returns
+    -------
+    (..., 4) ndarray
+        Unit quaternions ``(w, x, y, z)`` with the same leading shape.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``angles`` is not (..., 3), an entry is NaN or infinite, or
+        ``order`` is unknown.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools.maths import quaternions
+    >>> q = quaternions.from_euler([np.pi / 2, 0.0, np.pi / 2], "xyz")
+    >>> (np.round(quaternions.rotate_vectors(q, [0.0, 1.0, 0.0]), 6) + 0.0).tolist()
+    [0.0, 0.0, 1.0]
+    """
+    angles = as_float_array(angles, "angles", trailing=(3,))
+    i, j, k, _ = _euler_axes(order)
+    half = 0.5 * angles
+    turns = np.zeros(angles.shape[:-1] + (3, 4))
+    turns[..., 0] = np.cos(half)
+    for position, axis in enumerate((i, j, k)):
+        turns[..., position, 1 + axis] = np.sin(half[..., position])
+    return _multiply(turns[..., 2, :], _multiply(turns[..., 1, :], turns[..., 0, :]))
+
+
+def to_euler(q: npt.ArrayLike, order: str = "xyz") -> np.ndarray:
+    """Euler angles in ``order`` of the rotation ``q`` (inverse of :func:`from_euler`).
+
+    The angles come from the rotation matrix (Eq. B.59): the middle angle
+    lies in ``[-pi/2, pi/2]`` and the other two in ``(-pi, pi]``.  Every
+    rotation has a second set, ``(a + pi, pi - b, c + pi)``, and any angle
+    may change by a multiple of ``2 pi``; this function returns the one
+    described.  In gimbal lock (middle angle ``+-pi/2``) the first and last
+    axes coincide and the third angle is reported as 0.
+
+    Parameters
+    ----------
+    q : (..., 4) array_like
+        Non-zero quaternions ``(w, x, y, z)``, normalised first.
+    order : {'xyz', 'xzy', 'yxz', 'yzx', 'zxy', 'zyx'}, optional
+        The axes in the order the rotations are applied.
+
+    Returns
+    -------
+    (..., 3) ndarray
+        Angles in radians, the first applied first.
+
+    Raises
+    ------
+    InvalidInputError
+        If the last axis is not of length 4, an entry is NaN or infinite, or
+        ``order`` is unknown.
+    DegenerateGeometryError
+        If a quaternion is zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from animtools.maths import quaternions
+    >>> q = quaternions.from_euler([0.1, -0.2, 0.3], "zyx")
+    >>> np.round(quaternions.to_euler(q, "zyx"), 6).tolist()
+    [0.1, -0.2, 0.3]
+    """
+    i, j, k, parity = _euler_axes(order)
+    m = to_matrix(q)
+    cos_middle = np.hypot(m[..., i, i], m[..., j, i])
+    middle = np.arctan2(-parity * m[..., k, i], cos_middle)
+    locked = cos_middle < 1e-12
+    first = np.where(locked, np.arctan2(-parity * m[..., j, k], m[..., j, j]),
+                     np.arctan2(parity * m[..., k, j], m[..., k, k]))
+    last = np.where(locked, 0.0, np.arctan2(parity * m[..., j, i], m[..., i, i]))
+    return np.stack((first, middle, last), axis=-1)
