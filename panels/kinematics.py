@@ -9,34 +9,27 @@ from ..operators.kinematics import dh_data, dh_rig
 from ..operators.kinematics.dh_table import preset_label
 from ._common import SidebarTab, draw_reference, draw_tool, split_layout
 
-#: The DH table's columns and their share of the row, shared by the heading and the rows.
-COLUMNS = (("Name", 0.28), ("Type", 0.12), ("a", 0.15), ("alpha", 0.15), ("d", 0.15), ("theta", 0.15))
 
-
-def table_columns(layout):
-    """One sub-layout per column of :data:`COLUMNS`, side by side in ``layout``."""
-    cells, rest, left = [], layout, 1.0
-    for _, share in COLUMNS[:-1]:
-        split = rest.split(factor=share / left, align=True)
-        cells.append(split.column(align=True))
-        rest, left = split, left - share
-    cells.append(rest.column(align=True))
-    return cells
+def _type_icon(joint_type):
+    return next(icon for identifier, _, _, icon, _ in dh_data.TYPE_ITEMS if identifier == joint_type)
 
 
 class ANIMTOOLS_UL_dh_joints(bpy.types.UIList):
-    """One row per DH joint: name, type and its four parameters, under the headings of :data:`COLUMNS`."""
+    """One row per DH joint: its type's icon and its name.
+
+    As in Blender's own lists (Vertex Groups, Shape Keys) a row holds only
+    what the sidebar's default width can show: five numbers beside a name
+    got a few pixels each there.  The active joint's a, alpha, d, theta and
+    limits are edited under the list, each with its label and unit.
+    """
 
     def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
         if self.layout_type in {'DEFAULT', 'COMPACT'}:
-            name, kind, *fields = table_columns(layout)
-            name.alert = not _names.fits(item.name.strip())  # the build would refuse it
-            name.prop(item, "name", text="", emboss=False)
-            kind.prop(item, "joint_type", text="", icon_only=True, emboss=False)
-            for cell, field in zip(fields, ("a", "alpha", "d", "theta")):
-                cell.prop(item, field, text="", emboss=False)
+            row = layout.row()
+            row.alert = not _names.fits(item.name.strip())  # the build would refuse it
+            row.prop(item, "name", text="", emboss=False, icon=_type_icon(item.joint_type))
         else:
-            layout.label(text="", icon=dh_data.TYPE_ITEMS[0 if item.joint_type == 'REVOLUTE' else 1][3])
+            layout.label(text="", icon=_type_icon(item.joint_type))
 
 
 class ANIMTOOLS_MT_dh_new_armature(bpy.types.Menu):
@@ -107,10 +100,7 @@ class ANIMTOOLS_PT_view3d_kinematics(SidebarTab, bpy.types.Panel):
         settings.prop(dh, "chain_name")
         settings.prop(dh, "convention")
         row = layout.row()
-        table = row.column()
-        for cell, (heading, _) in zip(table_columns(table.row()), COLUMNS):
-            cell.label(text=heading)
-        table.template_list("ANIMTOOLS_UL_dh_joints", "", dh, "joints", dh, "active_index", rows=4)
+        row.template_list("ANIMTOOLS_UL_dh_joints", "", dh, "joints", dh, "active_index", rows=4)
         buttons = row.column(align=True)
         buttons.operator("animtools.dh_joint_add", icon='ADD', text="")
         buttons.operator("animtools.dh_joint_remove", icon='REMOVE', text="")

@@ -34,7 +34,9 @@ class ANIMTOOLS_PT_view3d_noise(SidebarTab, bpy.types.Panel):
             settings.prop(noise, "vertex_group")
         settings.prop(noise, "output")
         if noise.output == 'PC2':
-            settings.prop(noise, "filepath")
+            # A path needs the panel's whole width (the label column would cut it in half), as
+            # Blender's Output properties draw theirs; the row under Output says what it is.
+            settings.prop(noise, "filepath", text="")
             if _common.unsaved_fallback(noise.filepath) != noise.filepath:
                 settings.label(text="Save the .blend to keep the caches", icon='INFO')
         layout.operator("animtools.noise_preview", text="Hide Preview" if noise.preview else "Preview Frame",

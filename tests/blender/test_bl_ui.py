@@ -484,19 +484,45 @@ def test_mass_properties_show_units_of_the_scene(modules):
 # -- 5. fields and pickers ---------------------------------------------------------------------------------
 
 
-def test_the_dh_table_has_column_headings_over_matching_columns(modules):
+def test_the_dh_list_shows_each_joint_by_name_and_type_and_the_active_one_in_full_below(modules):
+    # Five numbers beside a name do not fit a row at the default sidebar width: the list shows the
+    # name and the type's icon, as Blender's own lists do, and the active joint's values go below.
     assert bpy.ops.animtools.dh_build_armature(source='STANFORD') == {'FINISHED'}
-    layout = draw_panel("ANIMTOOLS_PT_view3d_kinematics")
-    items = [item for item, _ in layout.walk()]
-    at_list = next(i for i, item in enumerate(items) if item[0] == "list")
-    headings = [item[1]["text"] for item in items[at_list - 6:at_list]]
-    assert headings == ["Name", "Type", "a", "alpha", "d", "theta"]
-    row = Recorder()
     dh = bpy.context.active_object.animtools_dh
-    modules.kinematics_panel.ANIMTOOLS_UL_dh_joints.draw_item(
-        types.SimpleNamespace(layout_type='DEFAULT'), bpy.context, row, dh, dh.joints[0], 0, dh, "active_index")
-    assert drawn_props(row) == ["name", "joint_type", "a", "alpha", "d", "theta"]
-    assert sum(share for _, share in modules.kinematics_panel.COLUMNS) == pytest.approx(1.0)
+    icons = {identifier: icon for identifier, _, _, icon, _ in modules.dh_data.TYPE_ITEMS}
+    assert [row.joint_type for row in dh.joints].count('PRISMATIC') == 1  # the Stanford arm's third joint
+    for joint in dh.joints:
+        row = Recorder()
+        modules.kinematics_panel.ANIMTOOLS_UL_dh_joints.draw_item(
+            types.SimpleNamespace(layout_type='DEFAULT'), bpy.context, row, dh, joint, 0, dh, "active_index")
+        (item,) = [item for item, _ in row.walk()]
+        assert item[0] == "prop" and item[1]["prop"] == "name" and item[1]["text"] == ""
+        assert item[1]["icon"] == icons[joint.joint_type]
+    prismatic = [row.joint_type for row in dh.joints].index('PRISMATIC')
+    for active, (low, high) in ((0, ("min_angle", "max_angle")), (prismatic, ("min_distance", "max_distance"))):
+        dh.active_index = active
+        layout = draw_panel("ANIMTOOLS_PT_view3d_kinematics")
+        items = [item for item, _ in layout.walk()]
+        at_list = next(i for i, item in enumerate(items) if item[0] == "list")
+        assert "label" not in [item[0] for item in items[at_list - 2:at_list]], "headings over the list"
+        below = [item for item in items[at_list:] if item[0] == "prop" and item[1]["data"] == dh.joints[active]]
+        assert [item[1]["prop"] for item in below] == ["name", "joint_type", "a", "alpha", "d", "theta",
+                                                        "use_limits", low, high]
+        # Each with its own label (the property's name, its tooltip the description) in a split layout.
+        assert all(item[2] and "text" not in item[1] for item in below)
+        units = {prop: dh.joints[active].bl_rna.properties[prop].subtype for prop in ("a", "alpha", "d", "theta", low)}
+        assert units == {"a": 'DISTANCE', "alpha": 'ANGLE', "d": 'DISTANCE', "theta": 'ANGLE',
+                         low: 'ANGLE' if active == 0 else 'DISTANCE'}
+
+
+def test_the_noise_cache_path_takes_the_whole_width_of_the_panel():
+    bpy.context.scene.animtools_noise.output = 'PC2'
+    layout = draw_panel("ANIMTOOLS_PT_view3d_noise")
+    (path,) = [item for item, _ in layout.walk() if item[0] == "prop" and item[1]["prop"] == "filepath"]
+    # An empty text in Blender's split layout drops the label column: the field spans the row.
+    assert path[2] and path[1].get("text") == ""
+    props = drawn_props(layout)
+    assert props.index("filepath") == props.index("output") + 1, "the path is not right under Output"
 
 
 def test_the_ik_target_picker_offers_neither_the_armature_nor_what_its_bones_carry(modules, make_empty):

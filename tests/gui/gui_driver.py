@@ -33,6 +33,7 @@ import time
 import traceback
 from pathlib import Path
 
+import blf
 import bpy
 import numpy as np
 from bpy_extras.object_utils import world_to_camera_view
@@ -64,6 +65,8 @@ SCREEN_WIDTH, SCREEN_HEIGHT = (int(part) for part in ARGUMENTS.screen.split("x")
 RESULTS = {"panels": [], "workflows": [], "driver_errors": [], "notes": [], "log": [], "step_seconds": {}}
 #: Panel id -> sequence number of its latest complete draw (see _probe).
 DRAWS = {}
+#: Panels whose next draw _probe keeps as Blender built it, and what it kept (see drawn_layout).
+LAYOUT_WANTED, LAYOUTS = set(), {}
 _sequence = [0]
 
 
@@ -314,6 +317,8 @@ def _probe(self, context):
     """Appended to every AnimTools panel's draw: runs only when the panel's own draw finished without error."""
     _sequence[0] += 1
     DRAWS[type(self).bl_idname] = _sequence[0]
+    if type(self).bl_idname in LAYOUT_WANTED:
+        LAYOUTS[type(self).bl_idname] = {"tree": self.layout.introspect(), "width": context.region.width}
 
 
 def animtools_classes():
@@ -1023,6 +1028,147 @@ def select_graph_key(ob, frame):
     yield Redraws()
 
 
+# --- legible at the default sidebar width ---------------------------------------------------------
+#
+# Blender tells Python nothing about where it put a button, but a layout's
+# introspect() gives, during a real draw in the real window, every button
+# with the text it shows and the layouts it sits in; blf measures that text
+# in the interface font.  Blender cuts text that does not fit ("al…").
+
+#: The interface font's size in points (Blender's default widget style) and the room a button
+#: needs around its text, an icon and a small icon button, in unscaled pixels.
+WIDGET_POINTS, TEXT_PADDING, ICON_WIDTH = 11, 12, 20
+#: A sidebar's width outside a panel's content: the tab column and the panel's margins.
+PANEL_OVERHEAD = 47
+#: Width a list takes from the panel's content: its buttons column on the right, the scrollbar and
+#: the list's frame.
+LIST_OVERHEAD = 46
+#: Share of a row Blender's split layout gives the label (UI_ITEM_PROP_SEP_DIVIDE).
+SPLIT_LABEL_SHARE = 0.4
+
+
+def text_width(text):
+    blf.size(0, WIDGET_POINTS * bpy.context.preferences.system.ui_scale)
+    return blf.dimensions(0, text)[0]
+
+
+def needed_width(button):
+    """Pixels a button needs to show its text uncut (an icon button: its icon)."""
+    text = button.get("draw_string", "")
+    return text_width(text) + scaled(TEXT_PADDING) if text else scaled(ICON_WIDTH)
+
+
+def layout_buttons(node, ancestors=()):
+    """(button, the layouts it sits in, outermost first) of an introspected layout."""
+    for item in node if isinstance(node, list) else node.get("items", []):
+        if isinstance(item.get("type"), str):
+            yield from layout_buttons(item, ancestors + (item,))
+        else:
+            yield item, ancestors
+
+
+def is_label(button):
+    return "rna" not in button and "operator" not in button and bool(button.get("draw_string"))
+
+
+def drawn_layout(panel_id):
+    """What Blender built for ``panel_id`` in its next draw ({"tree": introspected, "width": of its
+    sidebar}); the panel must be on show."""
+    LAYOUTS.pop(panel_id, None)
+    LAYOUT_WANTED.add(panel_id)
+    try:
+        wait = Until(lambda: panel_id in LAYOUTS)
+        yield wait
+    finally:
+        LAYOUT_WANTED.discard(panel_id)
+    if wait.timed_out:
+        raise RuntimeError(f"{panel_id} did not draw")
+    return LAYOUTS[panel_id]
+
+
+def list_rows(list_class, panel_id):
+    """The panel's layout in its next draw, and each row its UIList drew then (introspected), by item name."""
+    rows, original = {}, list_class.draw_item
+
+    # Every parameter by name: Blender passes a Python draw_item only as many as its code declares.
+    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0, flt_flag=0):
+        original(self, context, layout, data, item, icon, active_data, active_property, index, flt_flag)
+        rows[item.name] = layout.introspect()
+
+    list_class.draw_item = draw_item  # Blender looks draw_item up on the class at each row
+    try:
+        drawn = yield from drawn_layout(panel_id)
+    finally:
+        list_class.draw_item = original
+    return drawn, rows
+
+
+def check_list_rows(flow, rows, width):
+    """Each row of a list shows its buttons uncut: every one fits an equal share of the list's width
+    (enough whatever the layout, as then all of them fit side by side)."""
+    room = width - scaled(PANEL_OVERHEAD) - scaled(LIST_OVERHEAD)
+    for name, tree in rows.items():
+        buttons = [button for button, _ in layout_buttons(tree)]
+        share = room / max(len(buttons), 1)
+        cut = [f"'{b.get('draw_string', '')}' needs {needed_width(b):.0f}" for b in buttons if needed_width(b) > share]
+        flow.check(not cut, f"the list row of {name} shows {len(buttons)} buttons in about {room:.0f} px "
+                            f"({share:.0f} each): {', '.join(cut)}")
+
+
+def check_labelled_field(flow, tree, width, rna, label, unit, inset=0):
+    """The field of ``rna`` ("Struct.prop") sits in a split row beside its label, shows ``unit`` and
+    has a tooltip, and label and value fit their columns."""
+    content = width - scaled(PANEL_OVERHEAD) - scaled(inset)
+    for button, ancestors in layout_buttons(tree):
+        if button.get("rna", "").partition("[")[0] != rna:
+            continue
+        splits = [node for node in ancestors if node["type"] == "LAYOUT_SPLIT"]
+        labels = [b for b, _ in layout_buttons(splits[-1]) if is_label(b)] if splits else []
+        if not labels:
+            continue
+        value = button.get("draw_string", "")
+        flow.check(labels[0]["draw_string"] == label, f"{rna} is labelled '{labels[0]['draw_string']}', not '{label}'")
+        flow.check(unit in value, f"{rna} shows '{value}', without its unit {unit}")
+        flow.check(bool(button.get("tip")), f"{rna} has no tooltip")
+        flow.check(needed_width(labels[0]) <= SPLIT_LABEL_SHARE * content,
+                   f"the label '{label}' needs {needed_width(labels[0]):.0f} of {SPLIT_LABEL_SHARE * content:.0f} px")
+        flow.check(needed_width(button) <= (1 - SPLIT_LABEL_SHARE) * content,
+                   f"{rna} shows '{value}': {needed_width(button):.0f} of {(1 - SPLIT_LABEL_SHARE) * content:.0f} px")
+        return
+    flow.check(False, f"no field of {rna} beside a label in the panel")
+
+
+def dh_table_step(armature):
+    """The Puma's DH table at the default sidebar width: each joint's a, alpha, d and theta readable
+    and editable, with labels and units."""
+    flow = Workflow("dh_table_readable")
+    select_only(bpy.data.objects[armature])
+    yield from flow.show("kinematics")
+    panel = panel_with('VIEW_3D', "kinematics")
+    list_class = AddOn.module("panels.kinematics").ANIMTOOLS_UL_dh_joints
+    dh = bpy.data.objects[armature].animtools_dh
+    for index in range(len(dh.joints)):
+        # A click on a row makes it the active joint.
+        dh.active_index = index
+        drawn, rows = yield from list_rows(list_class, panel)
+        if index == 0:
+            flow.note(f"sidebar {drawn['width']} px wide at interface scale {bpy.context.preferences.system.ui_scale:g}")
+            flow.check(len(rows) >= 4, f"the list drew {len(rows)} rows, not at least 4 of the Puma's 6 joints")
+            check_list_rows(flow, rows, drawn["width"])
+        row = dh.joints[index]
+        joint = "ANIMTOOLS_PG_dh_joint"
+        for field, label, unit in (("a", "a", "m"), ("alpha", "alpha", "\u00b0"), ("d", "d", "m"),
+                                   ("theta", "theta", "\u00b0")):
+            check_labelled_field(flow, drawn["tree"], drawn["width"], f"{joint}.{field}", label, unit, inset=12)
+        low, high = ("min_angle", "max_angle") if row.joint_type == 'REVOLUTE' else ("min_distance", "max_distance")
+        unit = "\u00b0" if row.joint_type == 'REVOLUTE' else "m"
+        for field, label in ((low, "Min"), (high, "Max")):
+            check_labelled_field(flow, drawn["tree"], drawn["width"], f"{joint}.{field}", label, unit, inset=12)
+    dh.active_index = 0
+    yield Redraws()
+    yield flow.picture("dh_table")
+
+
 def puma_step():
     flow = Workflow("puma_preset")
     yield from fresh_scene()
@@ -1047,6 +1193,7 @@ def puma_step():
     flow.check(bpy.context.view_layer.objects.active == ob, "the new armature is not the active object")
     yield Redraws()
     yield flow.picture("puma_preset")
+    yield from dh_table_step(ob.name)
     yield from ik_step(ob.name)
 
 
@@ -1100,10 +1247,28 @@ def noise_steps():
     yield from noise_bake("noise_saved", saved=True)
 
 
+def check_path_field(flow, tree, width, rna):
+    """The path field of ``rna`` has a row of its own (no label column beside it) and shows its path uncut."""
+    content = width - scaled(PANEL_OVERHEAD)
+    found = [(button, ancestors) for button, ancestors in layout_buttons(tree)
+             if button.get("rna", "").partition("[")[0] == rna]
+    if not flow.check(len(found) == 1, f"{len(found)} fields of {rna} in the panel, not 1"):
+        return
+    (button, ancestors), = found
+    path = button.get("draw_string", "")
+    in_split = any(node["type"] == "LAYOUT_SPLIT" for node in ancestors)
+    room = (1 - SPLIT_LABEL_SHARE if in_split else 1) * content - scaled(ICON_WIDTH)
+    flow.check(not in_split, f"the path '{path}' shares its row with a label column")
+    flow.check(needed_width(button) <= room, f"the path '{path}' needs {needed_width(button):.0f} of {room:.0f} px")
+
+
 def noise_bake(name, saved):
     flow = Workflow(name)
     yield from fresh_scene()
     yield from flow.show("noise")
+    if not saved:
+        drawn = yield from drawn_layout(panel_with('VIEW_3D', "noise"))
+        check_path_field(flow, drawn["tree"], drawn["width"], "ANIMTOOLS_PG_noise_settings.filepath")
     settings = bpy.context.scene.animtools_noise
     settings.frame_start, settings.frame_end = 1, 10  # typed into the panel's Start and End
     folder = RUN / name
