@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Commands that run one AnimTools operator on a scene and save it: slerp, path, noise, noise-transform, ik, dynamics.
+"""Commands that run one AnimTools operator on a scene and save it: slerp, path, tcb, noise, noise-transform, ik, dynamics.
 
 Each command is a table of settings: a command-line option and the operator
 property it sets.  A ``--spec`` file gives the same properties by their
@@ -331,6 +331,20 @@ COMMANDS = {command.name: command for command in [
             Setting("--ease-out", "ease_out", type=float),
             Setting("--follow", "follow", "flag", help="also key rotation along the tangent"),
         ], fixed={"source": 'OBJECTS'}, summary=_path_summary),
+    OperatorCommand(
+        "tcb", "tcb_interpolate", "put an object's keys under TCB control; rotations as one quaternion curve (B.5.11, B.3.4)", [
+            Setting("--object", "object", "name", required=True, help="object whose action to change"),
+            Setting("--tension", "tension", type=float),
+            Setting("--continuity", "continuity", type=float),
+            Setting("--bias", "bias", type=float),
+            Setting("--ease-to", "ease_to", type=float, help="ease into each key (0-1)"),
+            Setting("--ease-from", "ease_from", type=float, help="ease out of each key (0-1)"),
+            Setting("--rule", "rule", "choice", help="tangents on unevenly spaced keys"),
+            Setting("--rotation-tolerance", "rotation_tolerance", type=float,
+                    help="largest angle in radians between Blender's playback and the exact rotation curve"),
+            Setting("--keep-key-forms", "use_key_forms", "flag",
+                    help="keep each rotation key's stored values (-q, whole turns) instead of re-expressing them"),
+        ], fixed={"scope": 'ALL'}, summary=lambda c, p: f"put the keys of '{p['object']}' under TCB control"),
     OperatorCommand(
         "noise-transform", "bake_noise_transform", "key noise wobble on objects' transforms (B.6)", [
             Setting("--objects", "objects", "names", required=True, help="objects (names or comma-separated lists)"),

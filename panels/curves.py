@@ -4,7 +4,7 @@
 import bpy
 
 from ..operators._common import count_noun
-from ..operators.curves import channels, tcb_data, tcb_solve
+from ..operators.curves import channels, rotations, tcb_data, tcb_solve
 from ._common import SidebarTab, draw_tool, split_layout
 
 
@@ -55,11 +55,20 @@ class ANIMTOOLS_PT_graph_editor_tcb(SidebarTab, bpy.types.Panel):
             return
         column = split_layout(layout.column())
         column.prop(record, "rule")
-        column.prop(record, "end")
-        column.prop(record, "tolerance")
         inserted = len(tcb_data.inserted_frames(record))
-        if inserted:
-            layout.label(text=f"Ease: {count_noun(inserted, 'added key')}, error {record.max_error:.2g}")
+        if record.rotation_mode != 'NONE':
+            # A rotation's channels are one quaternion curve: its ends are the spline's chord ends.
+            column.prop(record, "rotation_tolerance")
+            column.prop(record, "use_key_forms")
+            layout.label(text=f"{record.bl_rna.properties['rotation_mode'].enum_items[record.rotation_mode].name}"
+                              f" rotation as one quaternion curve", icon='ORIENTATION_GIMBAL')
+            layout.label(text=f"{count_noun(inserted, 'generated key')}, within "
+                              f"{rotations.degrees(record.max_error)}")
+        else:
+            column.prop(record, "end")
+            column.prop(record, "tolerance")
+            if inserted:
+                layout.label(text=f"Ease: {count_noun(inserted, 'added key')}, error {record.max_error:.2g}")
         if not tcb_data.has_arrays(record):
             # Settings of a file saved by an older AnimTools, not yet moved into arrays (a panel cannot write).
             layout.label(text="Refresh TCB Curves to edit these keys")

@@ -594,6 +594,91 @@ def bench_tcb_live_edit(scale):
     return ours, 0.016, None
 
 
+def rotation_object(name, count, seed):
+    """An empty whose XYZ Euler rotation is keyed at ``count`` frames, as Blender keys a turning object."""
+    import bpy
+
+    rng = np.random.default_rng(seed)
+    frames = np.cumsum(rng.uniform(4.0, 10.0, count)).astype(np.float32).astype(np.float64)
+    angles = np.cumsum(rng.normal(0.0, np.radians(20.0), (count, 3)), axis=0)
+    ob = bpy.data.objects.new(name, None)
+    bpy.context.scene.collection.objects.link(ob)
+    ob.rotation_mode = 'XYZ'
+    compat, keyframes = extension_module("operators.compat"), extension_module("operators._keyframes")
+    fcurves = []
+    for index in range(3):
+        fcurve = compat.ensure_fcurve(ob, "rotation_euler", index)
+        keyframes.write_keys(fcurve, frames, angles[:, index], interpolation='BEZIER')
+        fcurves.append(fcurve)
+    return ob, fcurves, frames, angles
+
+
+def played_rotations(fcurves, samples):
+    values = np.column_stack([[fcurve.evaluate(x) for x in samples] for fcurve in fcurves])
+    return curves.channel_rotations(values, "xyz")
+
+
+def rotation_angles(a, b):
+    return 2.0 * np.arccos(np.clip(np.abs(np.sum(a * b, axis=-1)), 0.0, 1.0))
+
+
+@case("TCB rotation, 100 keys: solve + write", "bake the exact curve on every frame (largest angle, degrees)")
+def bench_tcb_rotation(scale):
+    if extension_module("operators.curves.rotations") is None:
+        return None
+    import bpy
+
+    count = max(int(100 * scale), 4)
+    keyframes = extension_module("operators._keyframes")
+    ob, fcurves, frames, angles = rotation_object("TCB rotation", count, 21)
+    exact = curves.fit_rotation_keys(frames, angles, "xyz", tension=0.2).exact
+    samples = np.linspace(frames[0], frames[-1], 20 * count)
+
+    def ours():
+        bpy.ops.animtools.tcb_interpolate(object=ob.name, tension=0.2)
+        return np.degrees(rotation_angles(played_rotations(fcurves, samples), exact(samples)))
+
+    baked = bpy.data.objects.new("Baked rotation", None)
+    bpy.context.scene.collection.objects.link(baked)
+    compat = extension_module("operators.compat")
+    baked_curves = [compat.ensure_fcurve(baked, "rotation_euler", index) for index in range(3)]
+    every_frame = np.arange(np.ceil(frames[0]), np.floor(frames[-1]) + 1.0)
+
+    def theirs():
+        q = exact(every_frame)
+        values = np.empty((len(q), 3))
+        values[0] = curves.rotation_channels(q[0], "xyz", angles[0])
+        for index in range(1, len(q)):
+            values[index] = curves.rotation_channels(q[index], "xyz", values[index - 1])
+        for index, fcurve in enumerate(baked_curves):
+            keyframes.write_keys(fcurve, every_frame, values[:, index], interpolation='BEZIER')
+        inside = samples[(samples >= every_frame[0]) & (samples <= every_frame[-1])]
+        return np.degrees(rotation_angles(played_rotations(baked_curves, inside), exact(inside)))
+
+    def compare(ours_error, baked_error):
+        keys = len(fcurves[0].keyframe_points)
+        return (f"ours {ours_error.max():.4f} deg with {keys / count:.2f} keys per key; per-frame bake "
+                f"{baked_error.max():.4f} deg with {len(every_frame) / count:.1f}")
+
+    return ours, theirs, compare
+
+
+@case("TCB rotation operator on 1000 keys", "target 1 s")
+def bench_tcb_rotation_1000(scale):
+    if extension_module("operators.curves.rotations") is None:
+        return None
+    import bpy
+
+    count = max(int(1_000 * scale), 4)
+
+    def ours():
+        ob, fcurves, *_ = rotation_object("TCB rotation 1000", count, 22)
+        bpy.ops.animtools.tcb_interpolate(object=ob.name, tension=0.2)
+        return np.array([len(fcurves[0].keyframe_points) / count])
+
+    return ours, 1.0, None
+
+
 @functools.lru_cache(maxsize=None)
 def noise_points(count):
     return np.random.default_rng(13).uniform(-10, 10, (count, 3))

@@ -22,6 +22,7 @@ it then holds its value (constant interpolation) for a moment short enough
 to stay within the tolerance, and the channels jump to the user's values.
 """
 
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -33,7 +34,7 @@ from ..maths import quaternions as Q
 from ._quaternion_splines import QuaternionTCB
 from ._tcb import segment_ease
 
-__all__ = ["ROTATION_MODES", "RotationKeys", "channel_rotations", "fit_rotation_keys", "rotation_channels"]
+__all__ = ["MIN_SPACING", "ROTATION_MODES", "RotationKeys", "channel_rotations", "fit_rotation_keys", "rotation_channels"]
 
 ROTATION_MODES = ("quaternion", "axis_angle", *Q.EULER_ORDERS)
 
@@ -43,8 +44,10 @@ _CHECKS_PER_PIECE = 9
 # tolerance, so that the error between the checked points (up to 1% more
 # on random keys sampled 10,000 times per segment) stays within it.
 _TARGET_SHARE = 0.9
-# Float32 keeps about 7 digits: a piece narrower than this many float32 steps of its frame is not split further.
-_NARROWEST_STEPS = 64
+# Rounds of re-expressing keys when a denser chain disagrees, before holds take over.
+_REEXPRESSIONS = 8
+# Blender merges keys closer than 0.01 frame (BEZT_BINARYSEARCH_THRESH), so keys are kept further apart.
+MIN_SPACING = 0.02
 # A continuation this close to the next user key's values is the same stored form.
 _SAME_FORM = 1e-6
 
@@ -72,8 +75,10 @@ def channel_rotations(values: npt.ArrayLike, mode: str) -> np.ndarray:
     Parameters
     ----------
     values : (..., 3) or (..., 4) array_like
-        Channel values: 4 for ``'quaternion'`` and ``'axis_angle'``, 3 for
-        an Euler order.
+        Channel values: 4 for ``'quaternion'`` (w, x, y, z) and
+        ``'axis_angle'`` (angle, x, y, z), 3 for an Euler order: the angles
+        about x, y and z in that order whatever the order of rotation, as
+        Blender's ``rotation_euler`` holds them.
     mode : {'quaternion', 'axis_angle', 'xyz', 'xzy', 'yxz', 'yzx', 'zxy', 'zyx'}
         The rotation mode (Blender's ``rotation_mode`` in lower case).
 
@@ -107,7 +112,26 @@ def channel_rotations(values: npt.ArrayLike, mode: str) -> np.ndarray:
         half = 0.5 * values[..., :1]
         turned = np.concatenate((np.cos(half), np.sin(half) * axis / np.where(length > 0.0, length, 1.0)), axis=-1)
         return np.where(length > 0.0, turned, Q.IDENTITY)
-    return Q.from_euler(values, mode)
+    return Q.from_euler(values[..., _sequence(mode)], mode)
+
+
+def _sequence(mode):
+    """Channel indices in the order the Euler rotations apply: channels are by axis (x, y, z), as in Blender."""
+    return ["xyz".index(axis) for axis in mode]
+
+
+def _by_axis(sequence_angles, mode):
+    channels = np.empty_like(sequence_angles)
+    channels[..., _sequence(mode)] = sequence_angles
+    return channels
+
+
+def _second_euler(channels, mode):
+    """The other Euler solution of the same rotation: first and last applied angles + pi, the middle pi - b."""
+    angles = channels[..., _sequence(mode)]
+    other = angles + np.array([np.pi, 0.0, np.pi])
+    other[..., 1] = np.pi - angles[..., 1]
+    return _by_axis(other, mode)
 
 
 def _wrap_towards(angles, reference):
@@ -132,9 +156,8 @@ def _compatible(q, mode, reference, scale):
         axis = np.where(flip[..., None], -axis, axis)
         angle = _wrap_towards(angle, reference[..., 0])
         return np.concatenate((angle[..., None], axis * scale[..., None]), axis=-1)
-    first = Q.to_euler(q, mode)
-    second = first + np.array([np.pi, 0.0, np.pi])
-    second[..., 1] = np.pi - first[..., 1]
+    first = _by_axis(Q.to_euler(q, mode), mode)
+    second = _second_euler(first, mode)
     first, second = _wrap_towards(first, reference), _wrap_towards(second, reference)
     nearer_second = np.sum(np.abs(second - reference), axis=-1) < np.sum(np.abs(first - reference), axis=-1)
     return np.where(nearer_second[..., None], second, first)
@@ -217,7 +240,8 @@ class RotationKeys(NamedTuple):
         Key frames, increasing, each exact in float32.
     values : (m, c) ndarray
         Channel values (``c`` is 4 for quaternions and axis-angle, 3 for
-        Euler angles); the user's keys keep theirs exactly.
+        Euler angles); the user's keys keep theirs exactly, unless
+        re-expressed in the continuous form (see ``keep_forms``).
     left_frames, right_frames : (m,) ndarray
         Frames of each key's incoming and outgoing handle, a third of the
         way to the neighbouring key.
@@ -235,6 +259,9 @@ class RotationKeys(NamedTuple):
         the points checked.
     spline : QuaternionTCB
         The exact rotation spline through the user's keys (before ease).
+    exact : callable
+        The exact eased rotation: frames ``(...)`` to unit quaternions
+        ``(..., 4)``, what the keys approximate.
 
     Examples
     --------
@@ -243,6 +270,8 @@ class RotationKeys(NamedTuple):
     >>> keys = curves.fit_rotation_keys([1, 11, 21], np.radians([[0, 0, 0], [0, 0, 90], [90, 0, 90]]), "xyz")
     >>> bool(keys.max_error <= np.radians(0.01)), int(keys.is_user.sum())
     (True, 3)
+    >>> np.round(np.degrees(2 * np.arccos(keys.exact(11.0)[0])), 6).tolist()
+    90.0
     """
 
     frames: np.ndarray
@@ -255,6 +284,7 @@ class RotationKeys(NamedTuple):
     holds: np.ndarray
     max_error: float
     spline: QuaternionTCB
+    exact: Callable[[npt.ArrayLike], np.ndarray]
 
 
 def _angle(a, b):
@@ -294,6 +324,10 @@ class _Rotation:
         u = np.clip((t - self.times[segment]) / self.intervals[segment], 0.0, 1.0)
         s, _ = segment_ease(u, self.ease_from[segment], self.ease_to[segment])
         return self.spline.evaluate(self.times[segment] + s * self.intervals[segment])
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=np.float64)
+        return self.exact(t, self.segment_of(t))
 
     def scale_at(self, t, segment):
         u = np.clip((t - self.times[segment]) / self.intervals[segment], 0.0, 1.0)
@@ -377,7 +411,7 @@ def _keys(rotation, frames, is_user, holds):
     mismatch = np.max(np.abs(continuation - rotation.user[1:]), axis=-1) > _SAME_FORM * (
         1.0 + np.max(np.abs(rotation.user[1:]), axis=-1))
     return (frames, values, _float32(left_frames), _float32(left_values), _float32(right_frames),
-            _float32(right_values)), mismatch
+            _float32(right_values)), mismatch, continuation
 
 
 def _played(rotation, keys, holds, t, piece):
@@ -415,7 +449,7 @@ def _ease_breakpoints(rotation):
     return np.concatenate(found)
 
 
-def _hold_frames(rotation, segments, tolerance):
+def _hold_frames(rotation, segments, tolerance, min_spacing):
     """Where to start holding before the user key ending each of ``segments``: within half the tolerance.
 
     The longest lead of the form ``N / 2^k`` over which the rotation turns
@@ -428,9 +462,7 @@ def _hold_frames(rotation, segments, tolerance):
                     rotation.exact(np.repeat(end, leads.shape[1]), rows)).reshape(leads.shape)
     within = turned <= 0.5 * tolerance
     lead = np.take_along_axis(leads, np.argmax(within, axis=1)[:, None], axis=1)[:, 0]
-    # A hold may be shorter than a piece may: it needs no interior points.
-    narrowest = 4.0 * np.spacing(np.abs(end).astype(np.float32)).astype(np.float64)
-    return _float32(end - np.maximum(lead, narrowest))
+    return _float32(end - np.maximum(lead, min_spacing))
 
 
 def _insert(frames, is_user, holds, new_frames, new_holds):
@@ -439,6 +471,63 @@ def _insert(frames, is_user, holds, new_frames, new_holds):
     holds = np.concatenate((holds, new_holds))
     order = np.argsort(frames, kind="stable")
     return frames[order], is_user[order], holds[order]
+
+
+def _carry(mode, old, new, value):
+    """``value`` moved by the change of form that takes ``old`` to ``new`` (two forms of one rotation).
+
+    The compatibility step commutes with these changes (a sign, a branch,
+    whole turns), so a chain started from ``new`` instead of ``old`` ends
+    at the carried form of where it ended before.
+    """
+    if mode == "quaternion":
+        return value if np.dot(old, new) >= 0.0 else -value
+    turn = 2.0 * np.pi
+    if mode == "axis_angle":
+        flip = -1.0 if np.dot(old[1:], new[1:]) < 0.0 else 1.0
+        moved = flip * value
+        moved[0] += turn * np.round((new[0] - flip * old[0]) / turn)
+        return moved
+    second = _second_euler(old, mode)
+    wrapped = lambda d: np.abs(d - turn * np.round(d / turn)).sum()  # noqa: E731
+    use_second = wrapped(new - second) < wrapped(new - old)
+    base = second if use_second else old
+    moved = _second_euler(value, mode) if use_second else value.copy()
+    return moved + turn * np.round((new - base) / turn)
+
+
+def _carried(rotation, forms, continuation):
+    """Keys re-expressed one after another: each the carried form of the segment before's ``continuation``.
+
+    ``continuation[k]`` is where segment ``k`` ends when chained from
+    ``forms[k]``; the first key keeps its form.
+    """
+    carried = forms.copy()
+    for key in range(1, len(forms)):
+        carried[key] = _carry(rotation.mode, forms[key - 1], carried[key - 1], continuation[key - 1])
+    return carried
+
+
+def _continuous_forms(rotation):
+    """The user's keys re-expressed so that every channel runs on continuously from the first key.
+
+    Each segment's continuation is found from the key's stored form (one
+    vectorised chain for all segments), then carried key by key.
+    """
+    samples = rotation.times[:-1, None] + rotation.intervals[:, None] * (np.arange(1, 17) / 16.0)
+    segments = np.repeat(np.arange(len(rotation.intervals)), 16)
+    continuation = _chain(rotation, samples.reshape(-1), segments).reshape(len(rotation.intervals), 16, -1)[:, -1]
+    forms = _carried(rotation, rotation.user, continuation)
+    if rotation.mode == "axis_angle" and abs(np.sin(0.5 * forms[0, 0])) < 1e-9:
+        # A first key at angle 0 is the same rotation about any axis: take the axis it leaves along,
+        # or the channels would have to turn the axis round in no time.
+        start = rotation.times[:1] + 1e-6 * rotation.intervals[:1]
+        leaving = _chain(rotation, start, np.zeros(1, dtype=np.int64))[0]
+        forms[0, 1:] = leaving[1:] / max(np.linalg.norm(leaving[1:]), 1e-300) * rotation.scale[0]
+    # The carried continuation equals the stored key up to rounding where it was already continuous.
+    same = np.max(np.abs(forms - rotation.user), axis=-1) <= _SAME_FORM * (1.0 + np.max(np.abs(rotation.user), axis=-1))
+    forms[same] = rotation.user[same]
+    return forms
 
 
 def _check_inputs(times, values, mode):
@@ -464,7 +553,8 @@ def _check_inputs(times, values, mode):
 def fit_rotation_keys(times: npt.ArrayLike, values: npt.ArrayLike, mode: str, tension: npt.ArrayLike = 0.0,
                       continuity: npt.ArrayLike = 0.0, bias: npt.ArrayLike = 0.0, ease_to: npt.ArrayLike = 0.0,
                       ease_from: npt.ArrayLike = 0.0, rule: str = "time_adjusted",
-                      tolerance: float = float(np.radians(0.01)), max_inserted: int = 256) -> RotationKeys:
+                      tolerance: float = float(np.radians(0.01)), max_inserted: int = 256,
+                      min_spacing: float = MIN_SPACING, keep_forms: bool = False) -> RotationKeys:
     """Per-channel cubic keys playing back the quaternion TCB spline through rotation keys.
 
     The rotation keys, in any rotation mode, become quaternions and the
@@ -497,6 +587,20 @@ def fit_rotation_keys(times: npt.ArrayLike, values: npt.ArrayLike, mode: str, te
     max_inserted : int, optional
         Most keys added per segment; the bound achieved is reported in
         :attr:`RotationKeys.max_error` either way.
+    min_spacing : float, optional
+        Closest two keys may be, in frames (default :data:`MIN_SPACING`,
+        0.02: Blender merges keys within 0.01 frame of each other).  Near
+        a user key that needs a hold, or an axis-angle key at angle 0, the
+        rotation may then turn by more than ``tolerance`` within this
+        spacing; :attr:`RotationKeys.max_error` says by how much.
+    keep_forms : bool, optional
+        Keep every user key's stored values even where the channels cannot
+        reach them continuously (a key stored as ``-q``, Euler angles a
+        whole turn or the other solution away): the key before then holds
+        for ``min_spacing`` and the channels jump.  By default such keys are
+        re-expressed in the continuous form, the same rotation
+        (:attr:`RotationKeys.values` of the user keys shows it), and every
+        channel is continuous.
 
     Returns
     -------
@@ -532,20 +636,33 @@ def fit_rotation_keys(times: npt.ArrayLike, values: npt.ArrayLike, mode: str, te
     if not tolerance > 0.0:
         raise InvalidInputError(f"tolerance must be positive, got {tolerance:g}")
     rotation = _Rotation(times, values, mode, tension, continuity, bias, ease[0], ease[1], rule)
+    if not keep_forms:
+        rotation.user = _continuous_forms(rotation)
 
     frames = _float32(times)
     is_user = np.ones(len(frames), dtype=bool)
     holds = np.zeros(len(frames), dtype=bool)
-    breaks = _float32(_ease_breakpoints(rotation))
-    breaks = breaks[~np.isin(breaks, frames)]
-    frames, is_user, holds = _insert(frames, is_user, holds, np.unique(breaks), np.zeros(len(np.unique(breaks)), bool))
+    breaks = np.unique(_float32(_ease_breakpoints(rotation)))
+    # A phase change closer to a key than Blender keeps keys apart is left to the piece around it.
+    nearest = np.abs(frames[np.clip(np.searchsorted(frames, breaks), 0, len(frames) - 1)] - breaks)
+    nearest = np.minimum(nearest, np.abs(frames[np.clip(np.searchsorted(frames, breaks) - 1, 0, len(frames) - 1)]
+                                         - breaks))
+    breaks = breaks[nearest >= min_spacing]
+    breaks = breaks[np.concatenate(([True], np.diff(breaks) >= min_spacing))[:len(breaks)]]
+    frames, is_user, holds = _insert(frames, is_user, holds, breaks, np.zeros(len(breaks), dtype=bool))
     inserted = np.zeros(len(times) - 1, dtype=np.int64)
     holding = np.zeros(len(times) - 1, dtype=bool)
+    reexpressions = 0
     while True:
-        keys, mismatch = _keys(rotation, frames, is_user, holds)
+        keys, mismatch, continuation = _keys(rotation, frames, is_user, holds)
+        if mismatch.any() and not keep_forms and reexpressions < _REEXPRESSIONS:
+            # Denser points chose another branch (near Euler gimbal lock): follow them.
+            reexpressions += 1
+            rotation.user = _carried(rotation, rotation.user, continuation)
+            continue
         new_holds = np.flatnonzero(mismatch & ~holding)
         if len(new_holds):
-            hold_at = _hold_frames(rotation, new_holds, tolerance)
+            hold_at = _hold_frames(rotation, new_holds, tolerance, min_spacing)
             holding[new_holds] = True
             # A knot already inside the lead becomes the hold itself.
             piece_before_end = np.searchsorted(frames, times[new_holds + 1]) - 1
@@ -556,9 +673,8 @@ def fit_rotation_keys(times: npt.ArrayLike, values: npt.ArrayLike, mode: str, te
             continue
         errors = _piece_errors(rotation, keys, holds)
         widths = np.diff(frames)
-        narrowest = _NARROWEST_STEPS * np.spacing(np.abs(frames[1:]).astype(np.float32)).astype(np.float64)
         segment = rotation.segment_of(0.5 * (frames[:-1] + frames[1:]))
-        split = (errors > _TARGET_SHARE * tolerance) & ~holds[:-1] & (widths > narrowest) & (inserted[segment] < max_inserted)
+        split = (errors > _TARGET_SHARE * tolerance) & ~holds[:-1] & (widths >= 2.0 * min_spacing) & (inserted[segment] < max_inserted)
         if not split.any():
             break
         # A cubic with exact end slopes errs as the fourth power of its width:
@@ -568,7 +684,10 @@ def fit_rotation_keys(times: npt.ArrayLike, values: npt.ArrayLike, mode: str, te
         fraction = (np.arange(len(piece)) - np.repeat(np.cumsum(parts - 1) - (parts - 1), parts - 1) + 1) \
             / np.repeat(parts, parts - 1)
         cuts = _float32(frames[piece] + fraction * widths[piece])
-        cuts = np.unique(cuts[(cuts > frames[piece]) & (cuts < frames[piece + 1])])
+        room = (cuts >= frames[piece] + min_spacing) & (cuts <= frames[piece + 1] - min_spacing)
+        cuts = np.unique(cuts[room])
+        if not len(cuts):
+            break
         np.add.at(inserted, segment[split], parts - 1)
         frames, is_user, holds = _insert(frames, is_user, holds, cuts, np.zeros(len(cuts), dtype=bool))
-    return RotationKeys(*keys, is_user, holds, float(errors.max()), rotation.spline)
+    return RotationKeys(*keys, is_user, holds, float(errors.max()), rotation.spline, rotation)

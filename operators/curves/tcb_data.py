@@ -25,6 +25,7 @@ slots at all, and renaming a slot changes its identifier.  See
 :func:`pair_records`.
 """
 
+import math
 from typing import NamedTuple
 
 import bpy
@@ -45,6 +46,23 @@ END_ITEMS = [
     ('AUTO', "Automatic (B.77)", "The book's automatic end tangent (Eq. B.77)"),
     ('PARABOLIC', "Parabolic", "The slope of the parabola through the first (last) three keys"),
 ]
+
+
+#: Blender's rotation modes, and NONE for a curve solved on its own.
+ROTATION_MODE_ITEMS = [
+    ('NONE', "None", "A value curve, solved on its own"),
+    ('QUATERNION', "Quaternion", "A quaternion rotation's four channels, solved as one quaternion curve"),
+    ('AXIS_ANGLE', "Axis Angle", "An axis-angle rotation's four channels, solved as one quaternion curve"),
+    *((order, f"{order} Euler", f"An {order} Euler rotation's three channels, solved as one quaternion curve")
+      for order in ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")),
+]
+ROTATION_TOLERANCE_DESCRIPTION = ("Largest angle allowed between the rotation Blender plays and the exact "
+                                  "quaternion TCB curve")
+DEFAULT_ROTATION_TOLERANCE = math.radians(0.01)
+KEY_FORMS_DESCRIPTION = ("Keep every rotation key's stored values even where the curve cannot reach them "
+                         "continuously (a quaternion key stored as -q, Euler angles a whole turn away): the curve "
+                         "then holds for 0.02 frame before such a key and jumps. Off: such keys are re-expressed "
+                         "in the continuous form, the same rotation")
 
 
 # The collections below hold the settings of files written before the arrays;
@@ -81,7 +99,15 @@ class ANIMTOOLS_PG_tcb_curve(bpy.types.PropertyGroup):
     signature: bpy.props.StringProperty(name="Signature", options={'HIDDEN'},
                                         description="Digest of the keys as last solved, to notice edits")
     max_error: bpy.props.FloatProperty(name="Ease Error", precision=4,
-                                       description="Error bound achieved at the last solve")
+                                       description="Error bound achieved at the last solve (for a rotation, "
+                                                   "the angle in radians Blender's playback strays by)")
+    rotation_mode: bpy.props.EnumProperty(
+        name="Rotation", items=ROTATION_MODE_ITEMS, default='NONE',
+        description="For a channel of a rotation: the rotation mode its channels were solved in, as one curve")
+    rotation_tolerance: bpy.props.FloatProperty(
+        name="Rotation Tolerance", subtype='ANGLE', default=DEFAULT_ROTATION_TOLERANCE, min=1e-9, soft_min=1e-7,
+        precision=4, description=ROTATION_TOLERANCE_DESCRIPTION)
+    use_key_forms: bpy.props.BoolProperty(name="Keep Key Forms", default=False, description=KEY_FORMS_DESCRIPTION)
 
 
 _FRAME = "key_frame"

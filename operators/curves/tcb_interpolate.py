@@ -6,7 +6,7 @@ import numpy as np
 
 from ...animtools.errors import AnimToolsError
 from .. import _common, _properties, compat
-from . import tcb_data, tcb_solve
+from . import rotations, tcb_data, tcb_solve, tcb_update
 
 SCOPE_ITEMS = [
     ('AUTO', "Auto", "In the Graph Editor the selected keys of the selected F-curves; "
@@ -52,6 +52,11 @@ class ANIMTOOLS_OT_tcb_interpolate(_properties.TCBProperties, _properties.EasePr
                                 description=tcb_data.END_DESCRIPTION)
     tolerance: bpy.props.FloatProperty(name="Ease Tolerance", default=1e-3, soft_min=1e-7, precision=4,
                                        description="Largest distance allowed between the written keys and the exact eased curve")
+    rotation_tolerance: bpy.props.FloatProperty(
+        name="Rotation Tolerance", subtype='ANGLE', default=tcb_data.DEFAULT_ROTATION_TOLERANCE, min=1e-9,
+        soft_min=1e-7, precision=4, description=tcb_data.ROTATION_TOLERANCE_DESCRIPTION)
+    use_key_forms: bpy.props.BoolProperty(name="Keep Key Forms", default=False,
+                                          description=tcb_data.KEY_FORMS_DESCRIPTION)
     object: bpy.props.StringProperty(name="Object", description="Object whose action to change (empty: active)")
 
     @classmethod
@@ -68,42 +73,88 @@ class ANIMTOOLS_OT_tcb_interpolate(_properties.TCBProperties, _properties.EasePr
         if not curves:
             raise _common.OperatorInputError("No F-curves selected")
         selected_only = self.scope == 'SELECTED' or (self.scope == 'AUTO' and in_graph_editor)
+        values = {name: getattr(self, name) for name in tcb_solve.PARAMETERS}
+        groups = {}
         plans = []
         for fcurve in curves:
-            action = tcb_solve.owner_of(fcurve)
-            _common.check_editable(action)
-            record = tcb_data.curve_record(action, fcurve)
-            points = tcb_solve.read_points(fcurve)
-            own = ~tcb_solve.split_inserted(points, record)
-            frames = points["co"][own, 0].astype(np.float64)
-            if not np.all(np.isfinite(points["co"][own])):
-                raise _common.OperatorInputError(f"{tcb_solve.describe(fcurve)} has keys that are not finite numbers")
-            chosen = points["select_control_point"][own] if selected_only else np.ones(len(frames), dtype=bool)
-            if not chosen.any():
+            if rotations.is_rotation(fcurve):
+                group = rotations.group_of(fcurve)
+                groups.setdefault(rotations.group_key(group), group)
                 continue
-            parameters = tcb_solve.stored_parameters(record, frames)
-            parameters.is_tcb[chosen] = True
-            for name in tcb_solve.PARAMETERS:
-                parameters.values[name][chosen] = getattr(self, name)
-            plans.append((fcurve, action, record, tcb_solve.plan(
-                fcurve, record, parameters, self.rule, self.end, self.tolerance)))
-        if not plans:
+            plan = self._plan_curve(fcurve, selected_only, values)
+            if plan is not None:
+                plans.append(plan)
+        rotation_plans = []
+        for group in groups.values():
+            _common.check_editable(group.action)
+            records = rotations.records_of(group)
+            result = rotations.plan(group, records, (selected_only, values), self.rule, self.rotation_tolerance,
+                                    keep_forms=self.use_key_forms)
+            if result is not None:
+                rotation_plans.append((records, result))
+        if not plans and not rotation_plans:
             raise _common.OperatorInputError("No keys selected on the chosen F-curves")
 
-        for fcurve, action, record, result in plans:
+        # Adding a record moves the collection's items, so every record is created first and looked up after.
+        for fcurve, action, record, _ in plans:
             if record is None:
-                record = tcb_data.curve_record(action, fcurve, create=True)
-            else:
-                tcb_data.adopt(record, action, fcurve)
+                tcb_data.curve_record(action, fcurve, create=True)
+        for records, result in rotation_plans:
+            for fcurve, record in zip(result.group.fcurves, records):
+                if record is None:
+                    tcb_data.curve_record(result.group.action, fcurve, create=True)
+        for fcurve, action, _, result in plans:
+            record = tcb_data.curve_record(action, fcurve)
+            tcb_data.adopt(record, action, fcurve)
             tcb_solve.apply(fcurve, record, result, self.rule, self.end, self.tolerance)
-        keys = sum(int(result.is_tcb.sum()) for *_, result in plans)
-        inserted = sum(len(result.inserted_frames) for *_, result in plans)
-        message = f"TCB on {_common.count_noun(keys, 'key')} of {_common.count_noun(len(plans), 'F-curve')}"
-        if inserted:
-            worst = max(result.max_error for *_, result in plans)
-            message += f"; ease added {inserted} keys, within {worst:.3g} of the exact curve"
-        self.report({'INFO'}, message)
+        bounds = [rotations.apply(result, rotations.records_of(result.group), self.rule, self.rotation_tolerance,
+                                  self.use_key_forms)[0].max_error
+                  for _, result in rotation_plans]
+        self.report({'INFO'}, self._message(plans, rotation_plans, bounds))
         return {'FINISHED'}
+
+    def _plan_curve(self, fcurve, selected_only, values):
+        """(fcurve, action, record, plan) for a value curve, or None if none of its keys is chosen."""
+        action = tcb_solve.owner_of(fcurve)
+        _common.check_editable(action)
+        record = tcb_data.curve_record(action, fcurve)
+        points = tcb_solve.read_points(fcurve)
+        own = ~tcb_solve.split_inserted(points, record)
+        frames = points["co"][own, 0].astype(np.float64)
+        if not np.all(np.isfinite(points["co"][own])):
+            raise _common.OperatorInputError(f"{tcb_solve.describe(fcurve)} has keys that are not finite numbers")
+        chosen = points["select_control_point"][own] if selected_only else np.ones(len(frames), dtype=bool)
+        if not chosen.any():
+            return None
+        parameters = tcb_solve.stored_parameters(record, frames)
+        parameters.is_tcb[chosen] = True
+        for name, value in values.items():
+            parameters.values[name][chosen] = value
+        return fcurve, action, record, tcb_solve.plan(fcurve, record, parameters, self.rule, self.end,
+                                                      self.tolerance)
+
+    @staticmethod
+    def _message(plans, rotation_plans, bounds):
+        parts = []
+        if plans:
+            keys = sum(int(result.is_tcb.sum()) for *_, result in plans)
+            parts.append(f"TCB on {_common.count_noun(keys, 'key')} of {_common.count_noun(len(plans), 'F-curve')}")
+            inserted = sum(len(result.inserted_frames) for *_, result in plans)
+            if inserted:
+                worst = max(result.max_error for *_, result in plans)
+                parts[-1] += f"; ease added {inserted} keys, within {worst:.3g} of the exact curve"
+        if rotation_plans:
+            keys = sum(len(result.user_frames) for _, result in rotation_plans)
+            generated = sum(len(result.inserted_frames) for _, result in rotation_plans)
+            parts.append(f"TCB on {_common.count_noun(len(rotation_plans), 'rotation')} "
+                         f"({_common.count_noun(keys, 'key')}) as quaternion curves: "
+                         f"{_common.count_noun(generated, 'generated key')}, Blender's playback within "
+                         f"{rotations.degrees(max(bounds))} of the exact curve")
+            moved = sum(result.reexpressed for _, result in rotation_plans)
+            if moved:
+                parts[-1] += (f"; {_common.count_noun(moved, 'key')} re-expressed in the continuous form "
+                              f"(the same rotation)")
+        return "; ".join(parts)
 
 
 class ANIMTOOLS_OT_tcb_refresh(bpy.types.Operator):
@@ -127,21 +178,20 @@ class ANIMTOOLS_OT_tcb_refresh(bpy.types.Operator):
         for action in bpy.data.actions:
             if action.library is not None:
                 continue
-            for record, fcurve in tcb_data.pair_records(action):
-                if fcurve is None:
-                    gone.append(f"{action.name!r} {record.data_path}[{record.array_index}]")
+            for unit in tcb_update.units(action):
+                if isinstance(unit, tcb_update.Curve) and unit.fcurve is None:
+                    gone.append(f"{action.name!r} {unit.record.data_path}[{unit.record.array_index}]")
                     continue
                 try:
-                    plans.append((action, record, fcurve, tcb_solve.plan(fcurve, record)))
+                    plans.append((unit, tcb_update.plan_unit(unit)))
                 except AnimToolsError as error:
                     failures.append(f"{action.name!r} {error}")
         if failures:
             raise _common.OperatorInputError(
                 f"Nothing changed; cannot solve {_common.count_noun(len(failures), 'TCB curve')}: "
                 f"{'; '.join(failures)}")
-        for action, record, fcurve, result in plans:
-            tcb_solve.apply(fcurve, record, result)
-            tcb_data.adopt(record, action, fcurve)
+        for unit, result in plans:
+            tcb_update.apply_unit(unit, result)
         message = f"Solved {_common.count_noun(len(plans), 'TCB curve')}"
         if gone:
             # Kept, not deleted: the curve may come back (undo, the slot

@@ -9,7 +9,6 @@ an operator can plan every curve first and write only when all succeeded.
 
 import contextlib
 import hashlib
-import logging
 from typing import NamedTuple
 
 import bpy
@@ -19,8 +18,6 @@ from ...animtools import curves
 from ...animtools.errors import AnimToolsError
 from .. import _common, _properties
 from . import tcb_data
-
-_log = logging.getLogger(__name__)
 
 
 def _enum_values(name):
@@ -80,6 +77,8 @@ def signature(co, record):
     """A digest of the keys' frames and values (``co``, (n, 2)) and the record's settings, to notice edits."""
     digest = hashlib.sha1(np.ascontiguousarray(co, dtype=np.float32).tobytes())
     digest.update(repr((record.rule, record.end, record.tolerance)).encode())
+    if record.rotation_mode != 'NONE':
+        digest.update(repr((record.rotation_mode, record.rotation_tolerance)).encode())
     settings = tcb_data.key_settings(record)
     digest.update(np.ascontiguousarray(settings.indices, dtype=np.int64).tobytes())
     for name in PARAMETERS:
@@ -230,7 +229,7 @@ def _nearest_frames(user_frames, stored_frames):
     return index[found], found
 
 
-def _check_parameters(fcurve, frames, is_tcb, settings):
+def check_parameters(fcurve, frames, is_tcb, settings):
     """Refuse values outside their range, naming the key by its frame.
 
     The core refuses them too, but can only say which position; stored
@@ -265,7 +264,7 @@ def plan(fcurve, record, parameters=None, rule=None, end=None, tolerance=None):
     tolerance = tolerance or (record.tolerance if record else 1e-3)
     is_tcb = parameters.is_tcb
     settings = parameters.values
-    _check_parameters(fcurve, frames, is_tcb, settings)
+    check_parameters(fcurve, frames, is_tcb, settings)
     # Ease needs a TCB key at both ends of its segment.
     both = np.concatenate([is_tcb[:-1] & is_tcb[1:], [False]])
     ease_from = np.where(both, settings["ease_from"], 0.0)
@@ -304,8 +303,13 @@ def plan(fcurve, record, parameters=None, rule=None, end=None, tolerance=None):
 _solving = False
 
 
+def is_solving():
+    """True while AnimTools writes keys and records (its own edits must not trigger a re-solve)."""
+    return _solving
+
+
 @contextlib.contextmanager
-def _solving_now():
+def solving_now():
     """While AnimTools writes keys and records, edits it causes must not trigger a re-solve."""
     global _solving
     previous, _solving = _solving, True
@@ -317,7 +321,7 @@ def _solving_now():
 
 def apply(fcurve, record, result, rule=None, end=None, tolerance=None):
     """Write a plan's keys and remember its settings in ``record``."""
-    with _solving_now():
+    with solving_now():
         write_points(fcurve, result.points)
         if rule:
             record.rule = rule
@@ -332,32 +336,3 @@ def apply(fcurve, record, result, rule=None, end=None, tolerance=None):
         record.key_count = len(result.user_frames)
         record.max_error = result.max_error
         record.signature = signature(read_frames_and_values(fcurve), record)
-
-
-def resolve(action, record, fcurve):
-    """Solve one stored curve again from its record; returns the error bound."""
-    result = plan(fcurve, record)
-    apply(fcurve, record, result)
-    if action.library is None:
-        tcb_data.adopt(record, action, fcurve)
-    return result.max_error
-
-
-def resolve_changed(actions):
-    """Solve again every stored curve whose keys changed since its last solve."""
-    if _solving:
-        return
-    for action in actions:
-        if not hasattr(action, "animtools_tcb") or action.library is not None:
-            continue
-        # A depsgraph update names the action, never which of its F-curves
-        # changed, so every stored curve of it is checked; the signature
-        # costs two foreach_get and a hash of arrays per curve.
-        for record, fcurve in tcb_data.pair_records(action):
-            if fcurve is None or signature(read_frames_and_values(fcurve), record) == record.signature:
-                continue
-            try:
-                resolve(action, record, fcurve)
-            except AnimToolsError as error:
-                # A handler has no operator to report through; the log reaches the console.
-                _log.warning("cannot re-solve %r: %s", action.name, error)

@@ -13,7 +13,7 @@ VALUES = np.array([[0.0, 3.0, -1.0, 2.0, 0.5], [1.0, 1.5, 4.0, 0.0, -2.0], [5.0,
 @pytest.fixture
 def modules(addon_package):
     paths = {"compat": "compat", "keyframes": "_keyframes", "tcb_solve": "curves.tcb_solve",
-             "tcb_data": "curves.tcb_data"}
+             "tcb_data": "curves.tcb_data", "tcb_update": "curves.tcb_update"}
     return {name: importlib.import_module(f"{addon_package}.operators.{path}") for name, path in paths.items()}
 
 
@@ -129,7 +129,7 @@ def test_an_edit_the_core_refuses_is_logged_and_keeps_the_keys(modules, animated
     before = modules["tcb_solve"].read_points(fcurve)
     set_stored(modules, record, 2, "tension", 5.0)  # a script's value outside [-1, 1]: the core refuses it by name
     animated.animation_data.action.update_tag()
-    with caplog.at_level("WARNING", logger=modules["tcb_solve"].__name__):
+    with caplog.at_level("WARNING", logger=modules["tcb_update"].__name__):
         bpy.context.view_layer.update()
     assert [r.levelname for r in caplog.records] == ["WARNING"]
     assert "cannot re-solve" in caplog.records[0].getMessage()

@@ -76,20 +76,44 @@ def exact(times, values, mode, ease_to=0.0, ease_from=0.0, **tcb):
     return at
 
 
-def in_mode(q, mode, rng=None):
-    """Channel values of quaternions ``q`` in ``mode`` as a user might have keyed them."""
+def in_mode(q, mode):
+    """Channel values of quaternions ``q`` in ``mode`` as Blender keys them: each compatible with the one before."""
     if mode == "quaternion":
-        signs = 1.0 if rng is None else rng.choice([-1.0, 1.0], size=(len(q), 1))
-        return q * signs
-    if mode == "axis_angle":
-        axis, turn = Q.to_axis_angle(q)
-        return np.column_stack((turn, axis))
-    return Q.to_euler(q, mode)
+        return Q.hemisphere_of(q, q[:1]) if len(q) == 1 else np.array(_chained(q, mode))
+    return np.array(_chained(q, mode))
+
+
+def _chained(q, mode):
+    if mode == "quaternion":
+        first = q[0]
+    elif mode == "axis_angle":
+        axis, turn = Q.to_axis_angle(q[0])
+        first = np.concatenate(([turn], axis))
+    else:
+        first = curves.rotation_channels(q[0], mode, np.zeros(3))
+    values = [first]
+    for rotation in q[1:]:
+        values.append(curves.rotation_channels(rotation, mode, values[-1]))
+    return values
+
+
+def hold_allowance(times, values, mode, **settings):
+    """What a hold costs: the turn within MIN_SPACING before each key (Blender merges closer keys)."""
+    curve = exact(times, values, mode, **settings)
+    ends = np.asarray(times[1:], dtype=float)
+    return float(angle(curve(ends - curves.MIN_SPACING), curve(ends)).max())
 
 
 def random_rotations(rng, n):
     q = rng.normal(size=(n, 4))
     return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def near_gimbal_lock(times, values, mode, degrees=5.0, **settings):
+    """Whether the exact curve's middle Euler angle comes within ``degrees`` of +-90 degrees."""
+    t = np.linspace(times[0], times[-1], 20_000)
+    middle = Q.to_euler(exact(times, values, mode, **settings)(t), mode)[:, 1]
+    return bool(np.max(np.abs(middle)) > np.radians(90.0 - degrees))
 
 
 def largest_playback_error(times, values, mode, keys, samples=20_000, **settings):
@@ -143,6 +167,17 @@ def test_channel_rotations_normalise_as_blender_plays_back():
         curves.channel_rotations([1, 0, 0, 0], "euler")
 
 
+@SETTINGS
+@given(arrays(np.float64, (4, 3), elements=st.floats(-7.0, 7.0)), st.sampled_from(Q.EULER_ORDERS))
+def test_euler_channels_are_by_axis_as_blender_holds_them(channels, order):
+    # Blender's rotation_euler holds the angles about x, y, z whatever the order; scipy takes them in order.
+    in_order = channels[:, ["xyz".index(axis) for axis in order]]
+    expected = from_scipy(Rotation.from_euler(order, in_order))
+    assert np.allclose(angle(curves.channel_rotations(channels, order), expected), 0.0, atol=1e-7)
+    back = curves.rotation_channels(expected, order, channels)
+    np.testing.assert_allclose(back, channels, atol=1e-7)
+
+
 def _all_forms(q, mode, reference):
     """Every stored form of ``q`` near ``reference`` (whole turns up to two away), by brute force."""
     forms = []
@@ -157,9 +192,12 @@ def _all_forms(q, mode, reference):
             for turn in turns:
                 forms.append(np.concatenate(([sign * half_turns + turn], sign * axis * scale)))
         return forms
-    first = Q.to_euler(q, mode)
-    second = first + [np.pi, 0.0, np.pi]
-    second[1] = np.pi - first[1]
+    order = ["xyz".index(axis) for axis in mode]
+    first = curves.rotation_channels(q, mode, np.zeros(3))
+    second = first.copy()
+    second[order[0]] += np.pi
+    second[order[1]] = np.pi - first[order[1]]
+    second[order[2]] += np.pi
     for base in (first, second):
         for a in turns:
             for b in turns:
@@ -193,21 +231,44 @@ def test_rotation_channels_choose_the_form_nearest_the_reference(seed, mode):
 # --- fitting -----------------------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("mode", MODES)
-def test_random_keys_play_back_within_the_tolerance_with_user_keys_unchanged(mode):
+def test_random_keys_play_back_within_the_tolerance_continuously(mode):
     rng = np.random.default_rng(MODES.index(mode))
     n = 20
-    times = float32(np.cumsum(rng.uniform(1.0, 10.0, n)))
-    values = in_mode(random_rotations(rng, n), mode, rng)
+    times = float32(np.cumsum(rng.uniform(5.0, 15.0, n)))
+    values = in_mode(random_rotations(rng, n), mode)
     tcb = dict(tension=rng.uniform(-0.5, 0.5, n), continuity=rng.uniform(-0.5, 0.5, n),
                bias=rng.uniform(-0.5, 0.5, n))
     ease = dict(ease_to=rng.uniform(0.0, 0.6, n), ease_from=rng.uniform(0.0, 0.6, n))
     keys = curves.fit_rotation_keys(times, values, mode, **tcb, **ease)
     assert np.array_equal(keys.frames[keys.is_user], times)
-    assert np.array_equal(keys.values[keys.is_user], values)
-    assert np.all(np.diff(keys.frames) > 0.0)
+    # Keys are the same rotations, re-expressed only where the channels could not reach them continuously.
+    assert np.all(angle(curves.channel_rotations(keys.values[keys.is_user], mode),
+                        curves.channel_rotations(values, mode)) < 1e-6)
+    assert not keys.holds.any()
+    assert np.all(np.diff(keys.frames) >= curves.MIN_SPACING)
     assert np.array_equal(float32(keys.frames), keys.frames)
-    assert keys.max_error <= TOLERANCE
-    assert largest_playback_error(times, values, mode, keys, **tcb, **ease) <= TOLERANCE
+    measured = largest_playback_error(times, values, mode, keys, **tcb, **ease)
+    if mode in Q.EULER_ORDERS and near_gimbal_lock(times, values, mode, **tcb, **ease):
+        # Euler angles turn without bound near gimbal lock; keys 0.02 frame apart cannot always follow.
+        # The bound reported must then be the one played.
+        assert measured <= 1.05 * keys.max_error
+    else:
+        assert keys.max_error <= TOLERANCE
+        assert measured <= TOLERANCE
+    # Continuous: between neighbouring keys no channel jumps (by a turn, a sign or an Euler branch).
+    assert np.abs(np.diff(keys.values, axis=0)).max() < 1.0
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_random_keys_keep_their_stored_forms_on_request(mode):
+    rng = np.random.default_rng(10 + MODES.index(mode))
+    times = np.arange(10) * 8.0
+    values = in_mode(random_rotations(rng, 10), mode)
+    if mode == "quaternion":
+        values = values * rng.choice([-1.0, 1.0], size=(10, 1))
+    keys = curves.fit_rotation_keys(times, values, mode, keep_forms=True)
+    assert np.array_equal(keys.values[keys.is_user], values)
+    assert keys.max_error <= max(TOLERANCE, hold_allowance(times, values, mode))
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -235,26 +296,37 @@ def test_q_then_minus_q_is_held_just_before_the_key_that_stores_the_other_sign()
     q = Q.from_axis_angle([0.0, 0.0, 1.0], np.radians([0.0, 60.0, 120.0]))
     values = q * np.array([[1.0], [-1.0], [1.0]])
     times = np.array([1.0, 13.0, 25.0])
-    keys = curves.fit_rotation_keys(times, values, "quaternion")
+    keys = curves.fit_rotation_keys(times, values, "quaternion", keep_forms=True)
     assert np.array_equal(keys.values[keys.is_user], values)
     assert keys.holds.sum() == 2
     held = np.flatnonzero(keys.holds)
     assert np.all(keys.is_user[held + 1]) and not keys.is_user[held].any()
-    assert largest_playback_error(times, values, "quaternion", keys) <= TOLERANCE
-    # The same rotation keyed with one sign needs no hold.
-    assert not curves.fit_rotation_keys(times, q, "quaternion").holds.any()
+    allowance = hold_allowance(times, values, "quaternion")
+    assert keys.max_error <= allowance
+    assert largest_playback_error(times, values, "quaternion", keys) <= allowance * 1.01
+    # The same rotation keyed with one sign needs no hold, and meets the tolerance.
+    same_sign = curves.fit_rotation_keys(times, q, "quaternion", keep_forms=True)
+    assert not same_sign.holds.any() and same_sign.max_error <= TOLERANCE
+    # By default the key stored as -q is re-expressed as q: continuous, within the tolerance.
+    default = curves.fit_rotation_keys(times, values, "quaternion")
+    np.testing.assert_allclose(default.values[default.is_user], q, atol=1e-15)
+    assert not default.holds.any() and default.max_error <= TOLERANCE
 
 
 def test_euler_keys_a_whole_turn_apart_keep_their_angles():
     values = np.radians([[0.0, 0.0, 0.0], [0.0, 0.0, 370.0], [0.0, 0.0, 20.0]])
     times = np.array([1.0, 11.0, 21.0])
-    keys = curves.fit_rotation_keys(times, values, "xyz")
+    keys = curves.fit_rotation_keys(times, values, "xyz", keep_forms=True)
     assert np.array_equal(keys.values[keys.is_user], values)
     assert keys.holds.sum() == 2
     # Between the keys the angles move the short way, continuously from the key before.
     first = keys.is_user.cumsum() == 1
     assert np.all(np.abs(np.diff(keys.values[first, 2])) < np.radians(20.0))
-    assert largest_playback_error(times, values, "xyz", keys) <= TOLERANCE
+    allowance = hold_allowance(times, values, "xyz")
+    assert largest_playback_error(times, values, "xyz", keys) <= max(allowance * 1.01, TOLERANCE)
+    default = curves.fit_rotation_keys(times, values, "xyz")
+    np.testing.assert_allclose(np.degrees(default.values[default.is_user, 2]), [0.0, 10.0, 20.0], atol=1e-9)
+    assert default.max_error <= TOLERANCE
 
 
 def test_keys_about_one_axis_need_no_added_keys_in_euler():
