@@ -9,10 +9,12 @@ Two methods build the same hull:
   :data:`GIFT_WRAP_WORK_LIMIT` (a few seconds, ~2,000 hull points).
 * :func:`convex_hull` is the fast method for real meshes, vectorised with
   numpy.  It hulls the extreme points along 26 directions at once,
-  discards the points inside that hull in one pass, and inserts the rest
-  in a fixed pseudo-random order with every ridge advancing at once
-  (``_ridges``): the incremental hull of that order, in a few dozen numpy
-  passes for a mesh of thousands of points.  When tens of thousands of
+  discards the points inside that hull in one pass (and exact copies of
+  a point), and inserts the rest with every ridge advancing at once
+  (``_ridges``): the farthest point above each face first while the
+  others ride along until the grown hull swallows them, then those left
+  in a fixed pseudo-random order; the incremental hull of that order, in
+  a few dozen numpy passes for a mesh of thousands of points.  When tens of thousands of
   points remain (a dense sphere), or the tolerance makes the incremental
   decisions contradict each other, a quickhull that inserts many
   independent points per pass builds it instead (``_quickhull``), in

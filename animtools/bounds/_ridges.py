@@ -3,18 +3,30 @@
 The points are inserted in a fixed order (pseudo-random, after the likely
 vertices), and the result is exactly the hull that inserting them one
 after another would build.  Each triangle keeps every point that sees it
-(its conflict set) and the first of them in that order.  A ridge (the edge between two triangles) needs only its two
-triangles to know what happens to it next: if the first point of both
-sides is the same, the ridge is buried; if one side's first point comes
-first, that side is replaced by the triangle from the ridge to the point,
-whose conflict set is drawn from the two old ones; if neither side has a
-point, the ridge is final.  All ridges advance together, one numpy pass
-per step, and the chains of dependent steps are short (O(log n) for n
-points in random order), so a mesh of thousands of points is hulled in
-a few dozen passes, where the quickhull, which must keep its insertions
-apart, needs hundreds.  This is the dependence structure Blelloch, Gu,
+(its conflict set) and the first of them in that order.  A ridge (the
+edge between two triangles) needs only its two triangles to know what
+happens to it next: if the first point of both sides is the same, the
+ridge is buried; if one side's first point comes first, that side is
+replaced by the triangle from the ridge to the point, whose conflict set
+is drawn from the two old ones; if neither side has a point, the ridge
+is final.  All ridges advance together, one numpy pass per step, and the
+chains of dependent steps are short (O(log n) for n points in random
+order), so a mesh of thousands of points is hulled in a few dozen
+passes, where the quickhull, which must keep its insertions apart, needs
+hundreds.  This is the dependence structure Blelloch, Gu,
 Shun and Sun found in randomized incremental hulls ("Randomized
 incremental convex hull is highly parallel", 2020).
+
+Most of a mesh's points lie inside its hull, and carrying each through
+every conflict set it enters costs more than the hull itself.  So after
+the hull of the extreme points the builder goes in levels: the farthest
+point above each face (a vertex of the final hull) is inserted while the
+other points ride along passive, tested against the new triangles but
+never inserted; the points the grown hull swallows drop out after a few
+tests, and once few are left (or a level swallows few, as on a sphere
+where every point is a vertex) the rest are inserted.  Exact copies of a
+point are dropped before any of this: they take the same decisions as
+the first occurrence, which alone can be a vertex.
 
 Near-degenerate input can make the visibility decisions, taken at a
 tolerance, contradict each other (a point's visible triangles not forming
@@ -28,7 +40,7 @@ import functools
 import numpy as np
 
 from .._arrays import row_blocks
-from ._grouped import _first_max, _group_starts, _ranges
+from ._grouped import _group_starts, _ranges
 from ._hull_frame import _plane_normal, _plane_products, _triangle_planes
 
 
@@ -50,14 +62,8 @@ def _triples(count):
     return i, j, k
 
 
-def _insertion_order(points):
-    """A pseudo-random order of ``points`` (k, 3), fixed by their coordinates.
-
-    Equal points hash alike and the sort is stable, so duplicates stay in
-    input order: the first occurrence is inserted first and its copies,
-    then on the hull, are never inserted.  (``+ 0.0`` makes -0.0 hash as
-    0.0.)
-    """
+def _coordinate_keys(points):
+    """A 64-bit hash of each of ``points`` (k, 3); equal coordinates hash alike (-0.0 as 0.0)."""
     bits = np.ascontiguousarray(points + 0.0).view(np.uint64)
     key = bits[:, 0] * _MIX[0]
     key ^= bits[:, 1] * _MIX[1]
@@ -65,23 +71,100 @@ def _insertion_order(points):
     key ^= key >> np.uint64(29)
     key *= _MIX[3]
     key ^= key >> np.uint64(32)
-    return key.argsort(kind="stable")
+    return key
+
+
+def _folded_keys(points):
+    """A 64-bit hash of each of ``points`` (k, 3) that separates round coordinates too (-0.0 as 0.0).
+
+    Each coordinate's bits are folded down before they are multiplied in:
+    round numbers (a mesh's grid, float32 values) carry their information
+    in the high bits, which a product alone never moves to the low ones,
+    so :func:`_coordinate_keys` gives many of them one key.
+    """
+    bits = np.ascontiguousarray(points + 0.0).view(np.uint64)
+    key = np.zeros(bits.shape[0], dtype=np.uint64)
+    for column in range(3):
+        key ^= bits[:, column]
+        key ^= key >> np.uint64(31)
+        key *= _MIX[column]
+    key ^= key >> np.uint64(29)
+    key *= _MIX[3]
+    key ^= key >> np.uint64(32)
+    return key
+
+
+def _insertion_order(points):
+    """A pseudo-random order of ``points`` (k, 3), fixed by their coordinates.
+
+    Equal points hash alike and the sort is stable, so duplicates stay in
+    input order: the first occurrence is inserted first and its copies,
+    then on the hull, are never inserted.
+    """
+    return _coordinate_keys(points).argsort(kind="stable")
+
+
+# Bits of the bucket table that looks for equal coordinates.
+_COPY_TABLE_BITS = 18
+
+
+def _later_copies(X, candidates):
+    """The ``candidates`` (ascending indices into X) whose coordinates an earlier candidate has.
+
+    A copy is never a vertex (the first occurrence is) and takes exactly
+    the decisions of its original, so it can be dropped before the work;
+    a hash collision between different points only keeps a copy.
+    """
+    key = _folded_keys(X[candidates])
+    # Only keys that share a bucket of a small table can be equal: the
+    # full sort runs on those few.
+    bucket = (key >> np.uint64(64 - _COPY_TABLE_BITS)).astype(np.intp)
+    crowded = (np.bincount(bucket, minlength=1 << _COPY_TABLE_BITS)[bucket] > 1).nonzero()[0]
+    if not crowded.size:
+        return candidates[:0]
+    candidates, key = candidates[crowded], key[crowded]
+    # Sorted by key, indices ascending within a run of equal keys: each
+    # member against the run's first.  A member that differs (a hash
+    # collision) starts a run of its own in the next round.
+    order = key.argsort(kind="stable")
+    key, candidates = key[order], candidates[order]
+    copies = []
+    for _ in range(_COLLISION_ROUNDS):
+        starts = _group_starts(key)
+        counts = np.diff(np.append(starts, key.size))
+        first = candidates[starts].repeat(counts)
+        equal = (X[candidates] == X[first]).all(axis=1)
+        copies.append(candidates[equal & (candidates != first)])
+        other = (~equal).nonzero()[0]
+        if not other.size:
+            break
+        key, candidates = key[other], candidates[other]
+    return np.sort(np.concatenate(copies))
+
+
+# Rounds of _later_copies: a copy is missed only where this many different
+# points share its key.
+_COLLISION_ROUNDS = 4
 
 
 class _RidgeHull:
     """Triangles with conflict sets, advanced one step per ridge per pass.
 
-    Points are numbered in insertion order (0 first); ``none`` (larger
-    than every number) is the first point of an empty conflict set.  A
-    ridge task ``(t1, t2, a, b)`` is the edge a -> b of triangle t1 and
-    b -> a of t2.  The two other edges of a new triangle (a, b, p) are
+    Points are numbered in insertion order (0 first).  A point not yet
+    given a place in that order is passive, numbered ``passive`` (the
+    number of input points) plus its index: it rides in the conflict sets
+    but is never inserted, and a triangle whose first point is passive
+    stays (see :meth:`_pass`).  ``none`` (larger than every number) is the
+    first point of an empty conflict set.  A ridge task ``(t1, t2, a, b)``
+    is the edge a -> b of triangle t1 and b -> a of t2.  The two other edges of a new triangle (a, b, p) are
     half-ridges keyed by the apex p and their other end, and become tasks
     when p's neighbouring triangle across them appears.
     """
 
-    def __init__(self, eps, none):
+    def __init__(self, eps, count):
         self.eps = eps
-        self.none = none
+        self.passive = count
+        self.none = 2 * count
         self.count = 0               # triangles made so far
         self._allocate(64)
         self.buffer = np.empty(1024, dtype=np.int64)
@@ -105,9 +188,18 @@ class _RidgeHull:
                 array[:self.count] = getattr(self, name)[:self.count]
             setattr(self, name, array)
 
-    def set_points(self, points):
-        """The coordinates of the points by insertion number, (k, 3)."""
-        self.xs, self.ys, self.zs = (np.ascontiguousarray(points[:, i]) for i in range(3))
+    def set_points(self, X, order):
+        """The coordinates by number: ``X[order]`` first, then every point of X by its passive number."""
+        if not hasattr(self, "xs"):
+            self.xs, self.ys, self.zs = (np.empty(self.none) for _ in range(3))
+            for column, values in enumerate((self.xs, self.ys, self.zs)):
+                values[self.passive:] = X[:, column]
+            self.numbered = 0
+        # The order only grows: the numbers given before keep their points.
+        added = order[self.numbered:]
+        for column, values in enumerate((self.xs, self.ys, self.zs)):
+            values[self.numbered:order.size] = X[added, column]
+        self.numbered = order.size
 
     def _add_triangles(self, tri, maker):
         """Append triangles (k, 3) with their planes; returns their ids.
@@ -222,12 +314,12 @@ class _RidgeHull:
         triangles (ascending; points ascending within each), the points,
         and how far above the plane each is.
         """
-        live = (self.cmin[:self.count] == self.none).nonzero()[0]
+        live = (self.cmin[:self.count] >= self.passive).nonzero()[0]
         owners, found, heights = [], [], []
         for rows in row_blocks(points.size, max(1, live.size)):
             block = points[rows]
             d = self._distance(live[:, None], block[None, :])
-            tri_pos, point_pos = (d > self.eps).nonzero()
+            tri_pos, point_pos = np.divmod(np.flatnonzero(d > self.eps), block.size)
             owners.append(tri_pos)
             found.append(block[point_pos])
             heights.append(d[tri_pos, point_pos])
@@ -248,7 +340,7 @@ class _RidgeHull:
             raise _Inconsistent("a half-ridge was never matched")
         self.tasks = tuple(np.concatenate(field) for field in zip(*self.settled))
         self.settled = []
-        live = (self.cmin[:self.count] == self.none).nonzero()[0]
+        live = (self.cmin[:self.count] >= self.passive).nonzero()[0]
         self._store(live, owner, point)
 
     def run(self, progress=None, points=0, total=0):
@@ -266,12 +358,13 @@ class _RidgeHull:
 
     def _pass(self):
         """One step of every ridge task."""
-        none = self.none
         t1, t2, a, b = self.tasks
         m1, m2 = self.cmin[t1], self.cmin[t2]
-        final = m1 == m2
+        # Final for now when neither side has a point to insert (passive
+        # points wait for a later restart); buried when both go to one point.
+        settled = np.minimum(m1, m2) >= self.passive
+        final = settled | (m1 == m2)
         if final.any():
-            settled = final & (m1 == none)
             self.settled.append((t1[settled], t2[settled], a[settled], b[settled]))
             grow = (~final).nonzero()[0]
             t1, t2, a, b, m1, m2 = t1[grow], t2[grow], a[grow], b[grow], m1[grow], m2[grow]
@@ -304,26 +397,32 @@ class _RidgeHull:
         bit for bit, that built t1's set), so no point is taken twice.
         """
         eps, k = self.eps, own.size
-        counts = np.concatenate((self.ccount[t1], self.ccount[t2]))
-        point = self.buffer[_ranges(np.concatenate((self.cstart[t1], self.cstart[t2])), counts)]
-        both = np.concatenate((own, own))
+        # Interleaved, t1's set then t2's for each new triangle: the points
+        # come out grouped by new triangle, in the order they are stored.
+        counts = np.empty((k, 2), dtype=np.int64)
+        counts[:, 0], counts[:, 1] = self.ccount[t1], self.ccount[t2]
+        starts = np.empty((k, 2), dtype=np.int64)
+        starts[:, 0], starts[:, 1] = self.cstart[t1], self.cstart[t2]
+        per_new = counts[:, 0] + counts[:, 1]
+        counts = counts.ravel()
+        point = self.buffer[_ranges(starts.ravel(), counts)]
         # The new planes repeated over their pairs (read in order) rather
         # than gathered per pair: the same numbers, faster.
-        d = self.nx[both].repeat(counts) * self.xs[point]
-        d += self.ny[both].repeat(counts) * self.ys[point]
-        d += self.nz[both].repeat(counts) * self.zs[point]
-        d += self.w[both].repeat(counts)
+        d = self.nx[own].repeat(per_new) * self.xs[point]
+        d += self.ny[own].repeat(per_new) * self.ys[point]
+        d += self.nz[own].repeat(per_new) * self.zs[point]
+        d += self.w[own].repeat(per_new)
         sees = (d > eps).nonzero()[0]
-        slot = np.concatenate((np.arange(k), np.arange(k))).repeat(counts)
-        # Entries from t2's sets come after all of t1's.
-        from_t2 = sees[sees >= counts[:k].sum()]
+        # Run 2 s + 1 holds t2's points for new triangle s.
+        run = np.arange(2 * k).repeat(counts)[sees]
+        from_t2 = (run & 1).nonzero()[0]
         if from_t2.size:
-            sees_t1 = np.zeros(point.size, dtype=bool)
-            sees_t1[from_t2] = self._distance(t1[slot[from_t2]], point[from_t2]) > eps
-            sees = sees[~sees_t1[sees]]
-        slot, point = slot[sees], point[sees]
-        order = slot.argsort(kind="stable")
-        self._store(own, slot[order], point[order])
+            sees_t1 = self._distance(t1[run[from_t2] >> 1], point[sees[from_t2]]) > eps
+            if sees_t1.any():
+                keep = np.ones(sees.size, dtype=bool)
+                keep[from_t2[sees_t1]] = False
+                sees, run = sees[keep], run[keep]
+        self._store(own, run >> 1, point[sees])
 
     def _match_half_ridges(self, new, a, b, apex):
         """Pair the new triangles' edges at their apex with those waiting; matches become tasks.
@@ -364,7 +463,7 @@ class _RidgeHull:
             raise _Inconsistent("a half-ridge was never matched")
         self._check_disks()
         count = self.count
-        alive = (self.cmin[:count] == self.none).nonzero()[0]
+        alive = (self.cmin[:count] >= self.passive).nonzero()[0]
         renumber = np.full(count, -1, dtype=np.int64)
         renumber[alive] = np.arange(alive.size)
         t1, t2, a, b = (np.concatenate(field) for field in zip(*self.settled))
@@ -388,12 +487,13 @@ class _RidgeHull:
         one per boundary loop, so one loop makes it a disk: counting the
         loops the point's new triangles form around it is enough.
         """
-        count, none = self.count, self.none
+        # Only numbered points are ever inserted: counts over them, not over X.
+        count, points = self.count, self.numbered
         made = (self.maker[:count] >= 0).nonzero()[0]
         apex = self.maker[made]
-        horizon = np.bincount(apex, minlength=none)
-        replaced = np.bincount(self.cmin[:count][self.cmin[:count] < none], minlength=none)
-        loops = self._horizon_loops(made, apex, none, int(horizon.max()) if horizon.size else 1)
+        horizon = np.bincount(apex, minlength=points)
+        replaced = np.bincount(self.cmin[:count][self.cmin[:count] < points], minlength=points)
+        loops = self._horizon_loops(made, apex, points, int(horizon.max()) if horizon.size else 1)
         inserted = (horizon > 0) | (replaced > 0)
         if ((horizon[inserted] < 3) | (replaced[inserted] == 0) | (loops[inserted] != 1)).any():
             raise _Inconsistent("a point's visible triangles do not form a disk")
@@ -424,44 +524,88 @@ def _ridge_hull(X, eps, simplex, extremes, limit, progress=None):
     extremes is built from them alone (:func:`_extremes_hull`); one pass
     over all points then finds those outside it.  The rest go in levels:
     the farthest point above each face (extreme in the face's direction,
-    so a vertex of the final hull) is inserted, and the others are tested
-    against the grown hull, which drops most of a mesh's inner points
-    before they are carried from triangle to triangle; once few points are
-    left per face (or the test would cost too much), they all go, the
-    farthest ones first and the others in their pseudo-random order.
-    Returns None, before the work that grows with them, if more than
-    ``limit`` points are outside the extremes' hull (a dense sphere: every
-    triangle keeping all the points that see it then costs more than the
+    so a vertex of the final hull) is inserted while the others ride along
+    passive in the conflict sets, so a point the grown hull swallows is
+    dropped after a few tests, before it is carried from triangle to
+    triangle; once few points are left per face, they all go, the farthest
+    ones first and the others in their pseudo-random order.  Returns None,
+    before the work that grows with them, if more than ``limit`` distinct
+    points are outside the extremes' hull (a dense sphere: every triangle
+    keeping all the points that see it then costs more than the
     quickhull's rounds).  Raises _Inconsistent when the visibility
     decisions contradict each other (the caller falls back to the
     quickhull).
     """
     n = X.shape[0]
     hull, order = _extremes_hull(X, eps, simplex, extremes)
-    face, point, height = _seen_faces(hull, X, None)
-    if point.size and np.unique(point).size > limit:
+    face, point, height = _seen_faces(hull, X)
+    # Sets of points as masks over X: no sorting.
+    outside = np.zeros(n, dtype=bool)
+    outside[point] = True
+    copies = _later_copies(X, outside.nonzero()[0])
+    if copies.size:
+        outside[copies] = False
+        kept = outside[point].nonzero()[0]
+        face, point, height = face[kept], point[kept], height[kept]
+    if np.count_nonzero(outside) > limit:
         return None
+    live_faces = int(face.max()) + 1 if face.size else 0
+    pruning = True
     for level in range(_LEVELS + 1):
-        rest = np.unique(point)
-        live_faces = face.max() + 1 if face.size else 0
-        # Another level tests the others against the grown hull, about three
-        # times as many faces: worth it while that product stays small.
-        final = (level == _LEVELS or rest.size <= _POINTS_PER_FACE * live_faces
-                 or 3 * live_faces * rest.size > _LEVEL_PRODUCTS)
-        # Exact heights and ascending points: of equal points the first
-        # is the farthest, and goes first.
-        farthest = np.unique(point[_first_max(height, _group_starts(face))[0]]) if point.size else point
-        later = np.setdiff1d(rest, farthest) if final else np.empty(0, dtype=np.int64)
+        final = (not pruning or level == _LEVELS
+                 or np.count_nonzero(outside) <= _POINTS_PER_FACE * live_faces)
+        farthest = _farthest_per_face(face, point, height, n)
+        later = np.empty(0, dtype=np.int64)
+        if final:
+            outside[farthest] = False
+            later = outside.nonzero()[0]
         order = _restart_with(hull, X, order, face, point, (farthest, later))
         if final:
             break
         hull.run()
-        face, point, height = _seen_faces(hull, X, np.setdiff1d(rest, farthest))
+        riding = np.count_nonzero(outside)
+        face, point, height, live_faces = _waiting(hull)
+        outside[:] = False
+        outside[point] = True
+        # Points on the final hull (a sphere) are not swallowed: once a
+        # level drops few of the points riding along, carrying them
+        # passive again costs more than inserting them.
+        pruning = np.count_nonzero(outside) < _KEPT_FRACTION * riding
     if progress is not None:
         progress(n // 10, n)
     hull.run(progress, order.size, n)
     tri, nbr = hull.triangles()
     return order[tri], nbr
+
+
+def _farthest_per_face(face, point, height, n):
+    """The point farthest above each face (``face`` sorted), the first of equal ones; sorted, unique.
+
+    Equal coordinates give equal heights bit for bit, so of duplicated
+    points the first occurrence is taken.
+    """
+    if not point.size:
+        return point
+    starts = _group_starts(face)
+    top = np.maximum.reduceat(height, starts)
+    counts = np.diff(np.append(starts, face.size))
+    candidate = np.where(height == top.repeat(counts), point, n)
+    return np.unique(np.minimum.reduceat(candidate, starts))
+
+
+def _waiting(hull):
+    """The passive points in the live triangles' conflict sets after a level.
+
+    Returns ``(face, point, height, live)``: positions among the live
+    triangles (ascending), indices into X, heights above the planes taken
+    as the builder takes them, and the number of live triangles.
+    """
+    live = (hull.cmin[:hull.count] >= hull.passive).nonzero()[0]
+    counts = hull.ccount[live]
+    number = hull.buffer[_ranges(hull.cstart[live], counts)]
+    face = np.arange(live.size).repeat(counts)
+    height = hull._distance(live[face], number)
+    return face, number - hull.passive, height, live.size
 
 
 def _extremes_hull(X, eps, simplex, extremes):
@@ -479,7 +623,7 @@ def _extremes_hull(X, eps, simplex, extremes):
     others = np.setdiff1d(extremes, simplex)
     order = np.concatenate((simplex, others[_insertion_order(X[others])]))
     hull = _RidgeHull(eps, X.shape[0])
-    hull.set_points(X[order])
+    hull.set_points(X, order)
     if not hull.seed_hull(order.size):
         hull.seed(0, 1, 2, 3)
         hull.restart(*hull.conflicts(np.arange(4, order.size))[:2])
@@ -490,31 +634,30 @@ def _extremes_hull(X, eps, simplex, extremes):
 def _restart_with(hull, X, order, face, point, groups):
     """Number the ``groups`` of points next (each in its pseudo-random order) and restart ``hull`` on them.
 
-    ``face``, ``point`` are the pairs :func:`_seen_faces` found; the pairs
-    of the points numbered become the conflict sets.  Returns the new
-    insertion order.
+    ``face``, ``point`` are the pairs :func:`_seen_faces` or
+    :func:`_waiting` found; they become the conflict sets, the points not
+    numbered passive.  Returns the new insertion order.
     """
     inserted = np.concatenate([group[_insertion_order(X[group])] for group in groups])
-    number = np.full(X.shape[0], -1, dtype=np.int64)
+    number = np.arange(hull.passive, hull.passive + X.shape[0])
     number[inserted] = np.arange(order.size, order.size + inserted.size)
     order = np.concatenate((order, inserted))
-    hull.set_points(X[order])
-    taken = number[point] >= 0
-    hull.restart(face[taken], number[point[taken]])
+    hull.set_points(X, order)
+    hull.restart(face, number[point])
     return order
 
 
-# Levels of farthest points inserted before all the rest; how many points
-# per face may remain for the rest to go at once; and the most face-point
-# products a level's test may cost (a few milliseconds; a scan's points near
-# its surface would need tens of millions, more than carrying them).
+# Levels of farthest points inserted before all the rest, and how many
+# points per face may remain for the rest to go at once.
 _LEVELS = 3
 _POINTS_PER_FACE = 4
-_LEVEL_PRODUCTS = 4_000_000
+# Another level of farthest points runs only while the last one left fewer
+# than this fraction of the points riding along outside.
+_KEPT_FRACTION = 0.85
 
 
-def _seen_faces(hull, X, candidates):
-    """Which live faces each candidate (indices into X; None: all) sees, and how far above.
+def _seen_faces(hull, X):
+    """Which live faces each point of X sees, and how far above.
 
     Returns ``(face, point, height)`` sorted by face (positions among the
     live faces), points ascending within a face.  A matrix product per
@@ -524,36 +667,37 @@ def _seen_faces(hull, X, candidates):
     :meth:`_RidgeHull._distance` takes it (bit for bit, so the later tests
     on these points agree with it).
     """
-    live = (hull.cmin[:hull.count] == hull.none).nonzero()[0]
+    live = (hull.cmin[:hull.count] >= hull.passive).nonzero()[0]
     nx, ny, nz, w = hull.nx[live], hull.ny[live], hull.nz[live], hull.w[live]
     normals = np.empty((live.size, 3))
     normals[:, 0], normals[:, 1], normals[:, 2] = nx, ny, nz
-    count = X.shape[0] if candidates is None else candidates.size
+    # The margin folded into the offsets: one comparison per product.
+    limit = (hull.eps / 2 - w)[:, None]
+    # X's coordinates by column (contiguous) sit behind the passive numbers.
+    xs, ys, zs = (values[hull.passive:] for values in (hull.xs, hull.ys, hull.zs))
     faces, points, heights = [], [], []
     # Blocks of about a million products; most points see no face, and
-    # only the columns of those that may are searched pair by pair.
-    for rows in row_blocks(count, max(1, live.size // 8)):
-        block = X[rows] if candidates is None else X[candidates[rows]]
-        near = _plane_products(normals, block)
-        near += w[:, None]
-        near = near > hull.eps / 2
-        maybe = near.any(axis=0).nonzero()[0]
-        if maybe.size == 0:
+    # only the pairs that may are taken one by one.
+    for rows in row_blocks(X.shape[0], max(1, live.size // 8)):
+        near = _plane_products(normals, X[rows]) > limit
+        # A flat index and a division: several times faster than the
+        # two-dimensional nonzero, the same pairs in the same order.
+        f, j = np.divmod(np.flatnonzero(near), rows.stop - rows.start)
+        if f.size == 0:
             continue
-        f, j = near[:, maybe].nonzero()
-        j = maybe[j]
-        ids = j + rows.start if candidates is None else candidates[rows][j]
-        x, y, z = block[j, 0], block[j, 1], block[j, 2]
-        d = nx[f] * x
-        d += ny[f] * y
-        d += nz[f] * z
+        j += rows.start
+        d = nx[f] * xs[j]
+        d += ny[f] * ys[j]
+        d += nz[f] * zs[j]
         d += w[f]
         above = (d > hull.eps).nonzero()[0]
         faces.append(f[above])
-        points.append(ids[above])
+        points.append(j[above])
         heights.append(d[above])
     if not faces:
         return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64), np.empty(0)
+    if len(faces) == 1:
+        return faces[0], points[0], heights[0]
     face = np.concatenate(faces)
     order = face.argsort(kind="stable")
     return face[order], np.concatenate(points)[order], np.concatenate(heights)[order]

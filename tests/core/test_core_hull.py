@@ -900,3 +900,94 @@ def test_gift_wrapping_refuses_at_once_when_its_budget_is_below_four_faces(monke
     monkeypatch.setattr(_giftwrap, "_highest_triangle", never)
     with pytest.raises(InvalidInputError, match="use convex_hull"):
         H.gift_wrap_hull(np.random.default_rng(24).normal(size=(10, 3)))
+
+
+def bumpy_surface(rng, n, noise=0.002):
+    """A scan-like closed surface: sphere directions pushed out by smooth bumps, float32 coordinates."""
+    directions = sphere_cloud(rng, n)
+    waves = rng.normal(size=(12, 3)) * 3.0
+    radius = 1.0 + 0.05 * np.sin(directions @ waves.T + rng.uniform(0, 6, 12)).sum(axis=1)
+    radius += noise * rng.normal(size=n)
+    return (directions * radius[:, None] + [0.3, -0.1, 0.2]).astype(np.float32).astype(np.float64)
+
+
+def spy_restarts(monkeypatch):
+    """Record, for every restart of the incremental builder, (entries, passive entries)."""
+    restarts = []
+    original = _ridges._RidgeHull.restart
+
+    def restart(self, owner, point):
+        restarts.append((point.size, int(np.count_nonzero(point >= self.passive))))
+        return original(self, owner, point)
+
+    monkeypatch.setattr(_ridges._RidgeHull, "restart", restart)
+    return restarts
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_points_riding_passive_through_the_levels_give_qhulls_vertices(seed, monkeypatch):
+    points = bumpy_surface(np.random.default_rng(30 + seed), 6000)
+    restarts = spy_restarts(monkeypatch)
+    hull = H.convex_hull(points)
+    # Some levels carried passive points, and the last inserted them all.
+    assert any(passive > 0 for _, passive in restarts) and restarts[-1][1] == 0
+    assert set(hull.vertex_indices.tolist()) == set(QhullHull(points).vertices.tolist())
+    assert_valid_solid(hull, points, margin=False)
+    # Without the levels (every point outside the extremes' hull inserted
+    # at once) the builder gives the same hull.
+    monkeypatch.setattr(_ridges, "_LEVELS", 0)
+    assert_same_hull(H.convex_hull(points), hull)
+
+
+def test_levels_stop_when_the_points_riding_along_are_not_swallowed(monkeypatch):
+    # Every point on a sphere is a vertex: one level drops almost none.
+    points = sphere_cloud(np.random.default_rng(33), 4000)
+    restarts = spy_restarts(monkeypatch)
+    hull = H.convex_hull(points)
+    passive_levels = [entry for entry in restarts if entry[1] > 0]
+    assert len(passive_levels) == 1
+    assert set(hull.vertex_indices.tolist()) == set(QhullHull(points).vertices.tolist())
+
+
+@pytest.mark.parametrize("bits", [1, 18])
+def test_later_copies_are_exactly_the_repeated_coordinates(bits, monkeypatch):
+    monkeypatch.setattr(_ridges, "_COPY_TABLE_BITS", bits)
+    rng = np.random.default_rng(34)
+    distinct = np.round(rng.normal(size=(300, 3)), 1)     # some coincide by rounding
+    points = distinct[rng.integers(0, 300, 1500)]
+    points[[3, 9]] = [0.0, 0.0, 0.0]
+    points[[5, 11]] = [-0.0, 0.0, -0.0]                   # -0.0 equals 0.0
+    candidates = np.sort(rng.choice(1500, 1000, replace=False))
+    copies = _ridges._later_copies(points, candidates)
+    _, first = np.unique(points[candidates] + 0.0, axis=0, return_index=True)
+    assert copies.tolist() == np.setdiff1d(candidates, candidates[first]).tolist()
+
+
+def test_colliding_hashes_never_drop_a_first_occurrence(monkeypatch):
+    # Keys from the x coordinate alone: different points collide, and a run
+    # of equal keys mixes them; only true copies may go.
+    original = _ridges._folded_keys
+    monkeypatch.setattr(_ridges, "_folded_keys", lambda points: original(points * [1.0, 0.0, 0.0]))
+    rng = np.random.default_rng(35)
+    base = bumpy_surface(rng, 800)
+    base[:, 0] = np.round(base[:, 0], 1)                  # few distinct x: long mixed runs
+    points = np.repeat(base, 3, axis=0)[rng.permutation(2400)]
+    copies = _ridges._later_copies(points, np.arange(2400))
+    assert set(copies.tolist()) <= set(range(2400)) - first_occurrences(points)
+    hull = H.convex_hull(points)
+    assert set(hull.vertex_indices.tolist()) <= first_occurrences(points)
+    assert coordinates(points, hull.vertex_indices) == coordinates(points, QhullHull(points).vertices)
+
+
+@settings(deadline=None, max_examples=20)
+@given(seed=st.integers(0, 2**32 - 1), copies=st.integers(1, 4), noise=st.sampled_from([0.0, 1e-4, 0.002, 0.02]))
+def test_scan_like_clouds_with_copies_give_qhulls_vertices(seed, copies, noise):
+    rng = np.random.default_rng(seed)
+    base = bumpy_surface(rng, 800, noise)
+    inner = base * rng.uniform(0.5, 1.0, (800, 1))        # points inside, pruned on the way
+    points = np.repeat(np.vstack([base, inner]), copies, axis=0)
+    points = points[rng.permutation(points.shape[0])]
+    hull = H.convex_hull(points)
+    assert set(hull.vertex_indices.tolist()) <= first_occurrences(points)
+    assert coordinates(points, hull.vertex_indices) == coordinates(points, QhullHull(points).vertices)
+    assert_valid_solid(hull, points, margin=False)
