@@ -149,20 +149,19 @@ def remove_fcurve(id_data, fcurve):
 def action_curves(action):
     """Every F-curve of ``action`` with the identifier of the slot it animates.
 
-    A list of ``(slot_identifier, fcurve)``; on versions without slots the
+    Yields ``(slot_identifier, fcurve)``; on versions without slots the
     identifier is the empty string.
     """
-    # A list, not a generator: a generator left half-read keeps Blender's collection iterators open, and
-    # closing them after the F-curves were rewritten freed memory twice (a crash in bpy 4.5 and 5.3).
     if not SLOTTED_ACTIONS:
-        return [("", fcurve) for fcurve in action.fcurves]
-    found = []
+        for fcurve in action.fcurves:
+            yield "", fcurve
+        return
     for layer in action.layers:
         for strip in layer.strips:
             for bag in getattr(strip, "channelbags", ()):
                 identifier = bag.slot.identifier if bag.slot else ""
-                found.extend((identifier, fcurve) for fcurve in bag.fcurves)
-    return found
+                for fcurve in bag.fcurves:
+                    yield identifier, fcurve
 
 
 def find_action_fcurve(action, slot_identifier, data_path, index):

@@ -663,20 +663,31 @@ def bench_tcb_rotation(scale):
     return ours, theirs, compare
 
 
-@case("TCB rotation operator on 1000 keys", "target 1 s")
+@case("TCB rotation operator on 1000 keys", "the same values as 3 scalar TCB curves (keys per user key)")
 def bench_tcb_rotation_1000(scale):
     if extension_module("operators.curves.rotations") is None:
         return None
     import bpy
 
     count = max(int(1_000 * scale), 4)
+    compat, keyframes = extension_module("operators.compat"), extension_module("operators._keyframes")
 
     def ours():
         ob, fcurves, *_ = rotation_object("TCB rotation 1000", count, 22)
         bpy.ops.animtools.tcb_interpolate(object=ob.name, tension=0.2)
         return np.array([len(fcurves[0].keyframe_points) / count])
 
-    return ours, 1.0, None
+    def theirs():
+        # What TCB did to a rotation before: each channel on its own (here as location, which stays scalar).
+        _, _, frames, angles = rotation_object("TCB scalar source", count, 22)
+        ob = bpy.data.objects.new("TCB scalar 1000", None)
+        bpy.context.scene.collection.objects.link(ob)
+        for index in range(3):
+            keyframes.write_keys(compat.ensure_fcurve(ob, "location", index), frames, angles[:, index], 'BEZIER')
+        bpy.ops.animtools.tcb_interpolate(object=ob.name, tension=0.2)
+        return np.array([1.0])
+
+    return ours, theirs, lambda ours_keys, _: f"{ours_keys[0]:.2f} keys per user key"
 
 
 @functools.lru_cache(maxsize=None)

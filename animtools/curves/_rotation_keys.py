@@ -408,8 +408,7 @@ def _keys(rotation, frames, is_user, holds):
                                    values[-1:] + in_slopes[-1:] * widths[-1] / 3.0))
     left_values = np.concatenate((values[:1] - out_slopes[:1] * widths[0] / 3.0,
                                   values[1:] - in_slopes * (widths / 3.0)[:, None]))
-    mismatch = np.max(np.abs(continuation - rotation.user[1:]), axis=-1) > _SAME_FORM * (
-        1.0 + np.max(np.abs(rotation.user[1:]), axis=-1))
+    mismatch = _differs(continuation, rotation.user[1:])
     return (frames, values, _float32(left_frames), _float32(left_values), _float32(right_frames),
             _float32(right_values)), mismatch, continuation
 
@@ -486,7 +485,7 @@ def _carry(mode, old, new, value):
     if mode == "axis_angle":
         flip = -1.0 if np.dot(old[1:], new[1:]) < 0.0 else 1.0
         moved = flip * value
-        moved[0] += turn * np.round((new[0] - flip * old[0]) / turn)
+        moved[..., 0] += turn * np.round((new[0] - flip * old[0]) / turn)
         return moved
     second = _second_euler(old, mode)
     wrapped = lambda d: np.abs(d - turn * np.round(d / turn)).sum()  # noqa: E731
@@ -496,15 +495,24 @@ def _carry(mode, old, new, value):
     return moved + turn * np.round((new - base) / turn)
 
 
+def _differs(a, b):
+    """Rows of ``a`` and ``b`` that are not the same stored form (beyond rounding)."""
+    return np.max(np.abs(a - b), axis=-1) > _SAME_FORM * (1.0 + np.max(np.abs(b), axis=-1))
+
+
 def _carried(rotation, forms, continuation):
-    """Keys re-expressed one after another: each the carried form of the segment before's ``continuation``.
+    """Keys re-expressed so that each is where the segment before it ends, chained from the first key.
 
     ``continuation[k]`` is where segment ``k`` ends when chained from
-    ``forms[k]``; the first key keeps its form.
+    ``forms[k]``.  A change of form only starts at a key the channels do
+    not reach; it then applies to every later key (the chain commutes with
+    it), so the loop runs once per such key, each step vectorised.
     """
     carried = forms.copy()
-    for key in range(1, len(forms)):
-        carried[key] = _carry(rotation.mode, forms[key - 1], carried[key - 1], continuation[key - 1])
+    starts = np.flatnonzero(_differs(continuation, forms[1:])) + 1
+    for key, following in zip(starts, [*starts[1:], len(forms)]):
+        target = _carry(rotation.mode, forms[key - 1], carried[key - 1], continuation[key - 1])
+        carried[key:following] = _carry(rotation.mode, forms[key], target, forms[key:following])
     return carried
 
 
@@ -512,7 +520,7 @@ def _continuous_forms(rotation):
     """The user's keys re-expressed so that every channel runs on continuously from the first key.
 
     Each segment's continuation is found from the key's stored form (one
-    vectorised chain for all segments), then carried key by key.
+    vectorised chain for all segments), then carried (:func:`_carried`).
     """
     samples = rotation.times[:-1, None] + rotation.intervals[:, None] * (np.arange(1, 17) / 16.0)
     segments = np.repeat(np.arange(len(rotation.intervals)), 16)
@@ -524,9 +532,6 @@ def _continuous_forms(rotation):
         start = rotation.times[:1] + 1e-6 * rotation.intervals[:1]
         leaving = _chain(rotation, start, np.zeros(1, dtype=np.int64))[0]
         forms[0, 1:] = leaving[1:] / max(np.linalg.norm(leaving[1:]), 1e-300) * rotation.scale[0]
-    # The carried continuation equals the stored key up to rounding where it was already continuous.
-    same = np.max(np.abs(forms - rotation.user), axis=-1) <= _SAME_FORM * (1.0 + np.max(np.abs(rotation.user), axis=-1))
-    forms[same] = rotation.user[same]
     return forms
 
 

@@ -164,19 +164,32 @@ def _declared_setting(name):
     raise KeyError(name)
 
 
+def _replace(record, name, values, dtype):
+    """Set the ID-property array ``name`` to ``values``, whatever length it had.
+
+    Assigning a numpy array over an existing array of the same type copies
+    into the old buffer without growing it (bpy 4.2-5.3): a longer array
+    wrote past its end and crashed Blender later.  Deleting it first makes
+    the assignment create a new one.
+    """
+    if name in record:
+        del record[name]
+    record[name] = np.ascontiguousarray(values, dtype=dtype)
+
+
 def store(record, settings, inserted):
     """Keep ``settings`` (a :class:`KeySettings`) and the ``inserted`` frames in the record's arrays."""
-    record[_FRAME] = np.ascontiguousarray(settings.frames, dtype=np.float64)
-    record[_INDEX] = np.ascontiguousarray(settings.indices, dtype=np.int32)
+    _replace(record, _FRAME, settings.frames, np.float64)
+    _replace(record, _INDEX, settings.indices, np.int32)
     for name in PARAMETERS:
-        record[array_name(name)] = np.ascontiguousarray(settings.values[name], dtype=np.float64)
+        _replace(record, array_name(name), settings.values[name], np.float64)
         # The panel's sliders draw these arrays: give them the settings' own limits and tooltip,
         # read from their one declaration (a registered class's RNA is gone after a disable).
         declared = _declared_setting(name)
         record.id_properties_ui(array_name(name)).update(
             description=declared["description"], soft_min=declared["soft_min"], soft_max=declared["soft_max"],
             precision=3)
-    record[_INSERTED] = np.ascontiguousarray(inserted, dtype=np.float64)
+    _replace(record, _INSERTED, inserted, np.float64)
     # Settings of an old file live on in the arrays now; two copies could disagree.
     if len(record.keys):
         record.keys.clear()

@@ -7,16 +7,9 @@ from bpy.app.handlers import persistent
 from . import tcb_data, tcb_solve, tcb_update
 
 
-def _changed_actions(depsgraph):
-    # In a function of its own so that no wrapper of the depsgraph's updates outlives it: one still alive
-    # (a comprehension's loop variable lives in the enclosing frame on Python 3.12+) is freed twice once
-    # the re-solve has changed the data it points to.
-    return {update.id.original for update in depsgraph.updates if isinstance(update.id, bpy.types.Action)}
-
-
 @persistent
 def _after_depsgraph_update(scene, depsgraph):
-    changed = _changed_actions(depsgraph)
+    changed = {update.id.original for update in depsgraph.updates if isinstance(update.id, bpy.types.Action)}
     if changed:
         tcb_update.resolve_changed(changed)
 
