@@ -538,6 +538,8 @@ def _ridge_hull(X, eps, simplex, extremes, limit, progress=None):
     """
     n = X.shape[0]
     hull, order = _extremes_hull(X, eps, simplex, extremes)
+    if _sampled_outside(hull, X) > _CLEARLY_OVER * limit:
+        return None
     face, point, height = _seen_faces(hull, X)
     # Sets of points as masks over X: no sorting.
     outside = np.zeros(n, dtype=bool)
@@ -576,6 +578,32 @@ def _ridge_hull(X, eps, simplex, extremes, limit, progress=None):
     hull.run(progress, order.size, n)
     tri, nbr = hull.triangles()
     return order[tri], nbr
+
+
+# Every this many points one is sampled to see whether far more than the
+# limit lie outside the extremes' hull, and far more means this many times.
+_SAMPLE_STRIDE = 16
+_CLEARLY_OVER = 1.5
+
+
+def _sampled_outside(hull, X):
+    """About how many points of X lie outside the hull, from every :data:`_SAMPLE_STRIDE`-th.
+
+    A dense sphere (every point outside) then goes to the quickhull
+    without the full pass over its points; copies are not looked for, so
+    a cloud of many copies over the limit does too.
+    """
+    if X.shape[0] < 64 * _SAMPLE_STRIDE:
+        return 0
+    live = (hull.cmin[:hull.count] >= hull.passive).nonzero()[0]
+    normals = np.empty((live.size, 3))
+    normals[:, 0], normals[:, 1], normals[:, 2] = hull.nx[live], hull.ny[live], hull.nz[live]
+    limit = (hull.eps - hull.w[live])[:, None]
+    outside = 0
+    sample = X[::_SAMPLE_STRIDE]
+    for rows in row_blocks(sample.shape[0], max(1, live.size // 8)):
+        outside += int(np.count_nonzero((_plane_products(normals, sample[rows]) > limit).any(axis=0)))
+    return outside * _SAMPLE_STRIDE
 
 
 def _farthest_per_face(face, point, height, n):

@@ -991,3 +991,21 @@ def test_scan_like_clouds_with_copies_give_qhulls_vertices(seed, copies, noise):
     assert set(hull.vertex_indices.tolist()) <= first_occurrences(points)
     assert coordinates(points, hull.vertex_indices) == coordinates(points, QhullHull(points).vertices)
     assert_valid_solid(hull, points, margin=False)
+
+
+def test_a_sample_sends_a_dense_sphere_to_the_quickhull_without_the_full_pass(monkeypatch):
+    points = sphere_cloud(np.random.default_rng(36), 3000)
+    monkeypatch.setattr(_quickhull, "_RIDGE_POINTS", 1000)
+
+    def full_pass(*args):
+        raise AssertionError("the sample shows far more than the limit outside")
+
+    monkeypatch.setattr(_ridges, "_seen_faces", full_pass)
+    hull = H.convex_hull(points)
+    assert set(hull.vertex_indices.tolist()) == set(QhullHull(points).vertices.tolist())
+    # Just over the limit the sample is not clear: the full pass decides.
+    monkeypatch.undo()
+    monkeypatch.setattr(_quickhull, "_RIDGE_POINTS", 2500)
+    calls = spy_restarts(monkeypatch)
+    assert_same_hull(H.convex_hull(points), hull)
+    assert not calls                               # over 2500 outside: no restart, the quickhull built it
