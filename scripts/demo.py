@@ -337,7 +337,43 @@ def showcase_tcb(scene, station):
              station.collection)
         for index, location in enumerate(place):
             shape('CUBE', f"TCB key {tension:+.1f} {index}", station.collection, key_material, location, 0.085)
-    station.label("TCB keys", "tension -0.7, 0 and 0.8, B.5.11")
+    tcb_rotations(station)
+    station.label("TCB keys", "tension -0.7, 0, 0.8; a rotation as one quaternion curve (blue)")
+
+
+#: Rotation keys (frame, XYZ Euler degrees) for the turning pointers.
+ROTATION_KEYS = [(1, (0, 0, 0)), (12, (70, 0, 80)), (22, (0, 60, 170)), (32, (-50, 20, 250)), (40, (0, 0, 330))]
+
+
+def sampled_tips(ob, local, frames, steps=1):
+    """Where Blender's own evaluation puts the point ``local`` of ``ob`` at ``frames``."""
+    scene = bpy.context.scene
+    points = []
+    for frame in frames:
+        for step in range(steps if frame != frames[-1] else 1):
+            scene.frame_set(frame, subframe=step / steps)
+            points.append(ob.matrix_world @ Vector(local))
+    scene.frame_set(SHOWCASE_FRAME)
+    return points
+
+
+def tcb_rotations(station):
+    """B.3.4 with B.5.11: the same rotation keys played by Blender's per-channel Bezier (orange) and,
+    after TCB Interpolate, by the quaternion TCB curve (blue), each with the trail of its pointer's tip."""
+    for x, name, colour, use_tcb in ((-1.7, "Bezier", (0.9, 0.45, 0.12), False),
+                                     (1.7, "TCB", (0.2, 0.45, 0.92), True)):
+        mat = material(f"Rotation {name}", colour, emission=0.25)
+        pointer = shape('CONE', f"Rotation pointer {name}", station.collection, mat, station.at(x, 3.9, 3.0))
+        pointer.scale = (0.2, 1.9, 0.2)
+        pointer.rotation_mode = 'XYZ'
+        for frame, degrees in ROTATION_KEYS:
+            pointer.rotation_euler = [math.radians(d) for d in degrees]
+            pointer.keyframe_insert("rotation_euler", frame=frame)
+        if use_tcb:
+            run(bpy.ops.animtools.tcb_interpolate, object=pointer.name)
+        frames = list(range(ROTATION_KEYS[0][0], ROTATION_KEYS[-1][0] + 1))
+        tube(f"Rotation trail {name}", sampled_tips(pointer, (0.0, 0.5, 0.0), frames, steps=4), 0.04, mat,
+             station.collection)
 
 
 def showcase_spline_path(scene, station):
