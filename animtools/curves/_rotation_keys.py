@@ -45,7 +45,7 @@ _CHECKS_PER_PIECE = 9
 # on random keys sampled 10,000 times per segment) stays within it.
 _TARGET_SHARE = 0.9
 # Rounds of re-expressing keys when a denser chain disagrees, before holds take over.
-_REEXPRESSIONS = 8
+_REEXPRESSIONS = 32
 # Blender merges keys closer than 0.01 frame (BEZT_BINARYSEARCH_THRESH), so keys are kept further apart.
 MIN_SPACING = 0.02
 # A continuation this close to the next user key's values is the same stored form.
@@ -660,11 +660,14 @@ def fit_rotation_keys(times: npt.ArrayLike, values: npt.ArrayLike, mode: str, te
     reexpressions = 0
     while True:
         keys, mismatch, continuation = _keys(rotation, frames, is_user, holds)
-        if mismatch.any() and not keep_forms and reexpressions < _REEXPRESSIONS:
-            # Denser points chose another branch (near Euler gimbal lock): follow them.
+        carried = mismatch.any() and not keep_forms and reexpressions < _REEXPRESSIONS
+        if carried:
+            # Denser points chose another branch (near Euler gimbal lock): follow them.  A change of form
+            # leaves the played rotation as it was, so this pass's errors still hold, except on the pieces
+            # ending at a re-expressed key; the next pass writes the new forms.
             reexpressions += 1
             rotation.user = _carried(rotation, rotation.user, continuation)
-            continue
+            reached_otherwise, mismatch = mismatch, np.zeros_like(mismatch)
         new_holds = np.flatnonzero(mismatch & ~holding)
         if len(new_holds):
             hold_at = _hold_frames(rotation, new_holds, tolerance, min_spacing)
@@ -680,7 +683,13 @@ def fit_rotation_keys(times: npt.ArrayLike, values: npt.ArrayLike, mode: str, te
         widths = np.diff(frames)
         segment = rotation.segment_of(0.5 * (frames[:-1] + frames[1:]))
         split = (errors > _TARGET_SHARE * tolerance) & ~holds[:-1] & (widths >= 2.0 * min_spacing) & (inserted[segment] < max_inserted)
+        if carried:
+            # A piece ending at a key its segment did not reach mixed two forms: measured again next pass.
+            ends_segment = np.cumsum(is_user)[1:] - 2
+            split &= ~(is_user[1:] & reached_otherwise[np.clip(ends_segment, 0, len(reached_otherwise) - 1)])
         if not split.any():
+            if carried:
+                continue
             break
         # A cubic with exact end slopes errs as the fourth power of its width:
         # cut each straying piece into as many equal parts as that predicts.

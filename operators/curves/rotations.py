@@ -146,7 +146,7 @@ def rotation_mode(group, records):
             raise AnimToolsError(
                 f"{describe(group)} is keyed, but {owner[1].name}'s Rotation Mode is {_MODE_LABELS[mode]}, "
                 f"so Blender does not play these keys; set the Rotation Mode to "
-                f"{' or '.join(_MODE_LABELS[m] for m in modes[:1])}{' (any order)' if len(modes) > 1 else ''} "
+                f"{'an Euler order' if len(modes) > 1 else _MODE_LABELS[modes[0]]} "
                 f"or key the rotation in {_MODE_LABELS[mode]}")
         return mode
     stored = {record.rotation_mode for record in records if record is not None} - {'NONE'}

@@ -616,6 +616,25 @@ def _draw_every_panel(modules, make_empty):
     return drawn
 
 
+def test_the_graph_editor_panel_shows_a_rotation_as_one_quaternion_curve(modules, make_empty):
+    ob = make_empty("Turner")
+    ob.rotation_mode = 'XYZ'
+    for frame, turn in ((1, 0.0), (10, 1.5), (20, 3.0)):
+        ob.rotation_euler = (0.1 * turn, 0.0, turn)
+        ob.keyframe_insert("rotation_euler", frame=frame)
+    bpy.ops.animtools.tcb_interpolate(object="Turner")
+    fcurve = modules.compat.find_fcurve(ob, "rotation_euler", 2)
+    layout = draw_panel("ANIMTOOLS_PT_graph_editor_tcb", Context(active_editable_fcurve=fcurve))
+    props = drawn_props(layout)
+    assert {"rule", "rotation_tolerance", "use_key_forms"} <= set(props)
+    # A rotation's ends are the quaternion spline's, and its tolerance is an angle.
+    assert "end" not in props and "tolerance" not in props
+    labels = [item[1]["text"] for item, _ in layout.walk() if item[0] == "label"]
+    assert "XYZ Euler rotation as one quaternion curve" in labels
+    bound = next(text for text in labels if "generated key" in text)
+    assert bound.endswith("\N{DEGREE SIGN}")
+
+
 def test_every_panel_draws_settings_in_blenders_split_layout(modules, make_empty):
     drawn = _draw_every_panel(modules, make_empty)
     assert len(drawn) == len(animtools_classes("PT"))
