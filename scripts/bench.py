@@ -618,10 +618,6 @@ def played_rotations(fcurves, samples):
     return curves.channel_rotations(values, "xyz")
 
 
-def rotation_angles(a, b):
-    return 2.0 * np.arccos(np.clip(np.abs(np.sum(a * b, axis=-1)), 0.0, 1.0))
-
-
 @case("TCB rotation, 100 keys: solve + write", "bake the exact curve on every frame (largest angle, degrees)")
 def bench_tcb_rotation(scale):
     if extension_module("operators.curves.rotations") is None:
@@ -636,7 +632,7 @@ def bench_tcb_rotation(scale):
 
     def ours():
         bpy.ops.animtools.tcb_interpolate(object=ob.name, tension=0.2)
-        return np.degrees(rotation_angles(played_rotations(fcurves, samples), exact(samples)))
+        return np.degrees(quaternions.angle_between(played_rotations(fcurves, samples), exact(samples)))
 
     baked = bpy.data.objects.new("Baked rotation", None)
     bpy.context.scene.collection.objects.link(baked)
@@ -653,7 +649,7 @@ def bench_tcb_rotation(scale):
         for index, fcurve in enumerate(baked_curves):
             keyframes.write_keys(fcurve, every_frame, values[:, index], interpolation='BEZIER')
         inside = samples[(samples >= every_frame[0]) & (samples <= every_frame[-1])]
-        return np.degrees(rotation_angles(played_rotations(baked_curves, inside), exact(inside)))
+        return np.degrees(quaternions.angle_between(played_rotations(baked_curves, inside), exact(inside)))
 
     def compare(ours_error, baked_error):
         keys = len(fcurves[0].keyframe_points)

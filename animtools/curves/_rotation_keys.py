@@ -287,12 +287,6 @@ class RotationKeys(NamedTuple):
     exact: Callable[[npt.ArrayLike], np.ndarray]
 
 
-def _angle(a, b):
-    """Rotation angle between unit quaternions, accurate near 0 (4 atan2(|a - b|, |a + b|) on one hemisphere)."""
-    b = np.where(np.sum(a * b, axis=-1, keepdims=True) < 0.0, -b, b)
-    return 4.0 * np.arctan2(np.linalg.norm(a - b, axis=-1), np.linalg.norm(a + b, axis=-1))
-
-
 def _float32(x):
     return np.asarray(x, dtype=np.float32).astype(np.float64)
 
@@ -432,7 +426,7 @@ def _piece_errors(rotation, keys, holds):
     piece = np.repeat(np.arange(pieces), len(u))
     t = (frames[:-1, None] + np.diff(frames)[:, None] * u).reshape(-1)
     segment = rotation.segment_of(0.5 * (frames[piece] + frames[piece + 1]))
-    error = _angle(_played(rotation, keys, holds, t, piece), rotation.exact(t, segment))
+    error = Q.angle_between(_played(rotation, keys, holds, t, piece), rotation.exact(t, segment))
     return error.reshape(pieces, len(u)).max(axis=1)
 
 
@@ -457,7 +451,7 @@ def _hold_frames(rotation, segments, tolerance, min_spacing):
     end = rotation.times[segments + 1]
     leads = 0.25 * rotation.intervals[segments][:, None] * 0.5 ** np.arange(40)
     rows = np.repeat(segments, leads.shape[1])
-    turned = _angle(rotation.exact((end[:, None] - leads).reshape(-1), rows),
+    turned = Q.angle_between(rotation.exact((end[:, None] - leads).reshape(-1), rows),
                     rotation.exact(np.repeat(end, leads.shape[1]), rows)).reshape(leads.shape)
     within = turned <= 0.5 * tolerance
     lead = np.take_along_axis(leads, np.argmax(within, axis=1)[:, None], axis=1)[:, 0]

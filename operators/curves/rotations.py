@@ -19,6 +19,7 @@ import bpy
 import numpy as np
 
 from ...animtools import curves
+from ...animtools.maths import quaternions
 from ...animtools.errors import AnimToolsError
 from .. import _common, compat
 from . import channels, tcb_data, tcb_solve
@@ -270,9 +271,7 @@ def played_error(plan_result, samples_per_piece=3):
     values = np.column_stack([[fcurve.evaluate(frame) for frame in t.tolist()]
                               for fcurve in plan_result.group.fcurves])
     played = curves.channel_rotations(values, _common.core_name(plan_result.mode))
-    exact = plan_result.keys.exact(t)
-    dot = np.abs(np.sum(played * exact, axis=-1))
-    return float(2.0 * np.arccos(np.clip(dot, 0.0, 1.0)).max())
+    return float(quaternions.angle_between(played, plan_result.keys.exact(t)).max())
 
 
 def apply(plan_result, records, rule=None, tolerance=None, keep_forms=None):
